@@ -1,0 +1,120 @@
+# mbc top-level Makefile: builds the receiver core, the Linux tools, runs the tests.
+#   make            core library + host tools            make test   all tests (installs deps)
+#   make demo       pack the head, render a result        make bench  measured figures
+#   make install    PREFIX=/usr/local DESTDIR=            make clean
+.SUFFIXES:
+
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+BUILD    ?= build
+CROSS_COMPILE ?=
+CC       := $(if $(filter default,$(origin CC)),$(CROSS_COMPILE)gcc,$(CC))
+AR       := $(CROSS_COMPILE)ar
+PYTHON   ?= python3
+VENV     ?= $(BUILD)/venv
+VPY      := $(VENV)/bin/python
+VERSION  := 0.1.0
+
+WARN     := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wundef -Wstrict-prototypes \
+            -Wmissing-prototypes -Wmissing-declarations -Wdouble-promotion -Wcast-align
+OPT      ?= -O2 -g
+CFLAGS_ALL = -std=c99 $(OPT) $(WARN) -Iinclude $(CFLAGS)
+# The receiver core must not use floating point: gcc refuses any float code
+# in it on x86 with -mgeneral-regs-only (clang, cross builds: see tests/nofloat).
+CORE_NOFLOAT := $(shell $(CC) -mgeneral-regs-only -x c -c -o /dev/null /dev/null 2>/dev/null && echo -mgeneral-regs-only)
+ifneq ($(findstring clang,$(shell $(CC) --version 2>/dev/null)),)
+CORE_NOFLOAT :=
+endif
+
+CORE_SRC := $(sort $(wildcard src/*.c))
+CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/core/%.o)
+LIB      := $(BUILD)/libmbc.a
+
+TEST_SRC := $(sort $(wildcard tests/test_*.c))
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+TEST_SUPPORT_SRC := $(sort $(wildcard tests/support/*.c))
+TEST_SUPPORT_OBJ := $(TEST_SUPPORT_SRC:tests/support/%.c=$(BUILD)/tests/support/%.o)
+TEST_LIBS := -lcmocka -lm
+
+.PHONY: all lib tools test test-c test-c-valgrind test-c-sanitize test-c-clang test-py \
+        deps venv demo bench install uninstall clean models
+
+all: lib
+
+lib: $(LIB)
+
+$(BUILD)/core/%.o: src/%.c $(wildcard include/mbc/*.h src/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) $(CORE_NOFLOAT) -c -o $@ $<
+
+$(LIB): $(CORE_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $(CORE_OBJ)
+
+$(BUILD)/tests/support/%.o: tests/support/%.c $(wildcard tests/support/*.h include/mbc/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -Itests -c -o $@ $<
+
+$(BUILD)/tests/%: tests/%.c $(LIB) $(TEST_SUPPORT_OBJ) $(wildcard tests/support/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -Itests -Isrc -o $@ $< $(TEST_SUPPORT_OBJ) $(LIB) $(TEST_LIBS) $(LDFLAGS)
+
+# ---- Python tooling (packer) in a private virtual environment -------------
+$(VENV)/.stamp: tools/pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q -e 'tools[test]'
+	touch $@
+venv: $(VENV)/.stamp
+
+# ---- Packed models ---------------------------------------------------------
+MODELS_OUT := $(BUILD)/models
+$(MODELS_OUT)/generic_head.mbm: models/generic_head.mbt $(VENV)/.stamp $(wildcard tools/mbc_pack/*.py tools/mbc_pack/readers/*.py)
+	@mkdir -p $(@D)
+	$(VENV)/bin/mbc-pack models/generic_head.mbt -o $@ --c-source $(MODELS_OUT)/generic_head_model.c --c-name mbc_model_generic_head
+models: $(MODELS_OUT)/generic_head.mbm
+
+# ---- Tests -----------------------------------------------------------------
+deps:
+	@scripts/install-deps.sh
+
+test: deps
+	$(MAKE) test-py
+	$(MAKE) test-c-valgrind
+	$(MAKE) test-c-sanitize
+	$(MAKE) test-c-clang
+
+# Tests find packed models and shared data through these variables.
+TEST_ENV = MBC_MODELS=$(abspath $(MODELS_OUT)) MBC_SHARED=$(abspath ../shared) MBC_TOOLS_PY=$(abspath $(VPY)) MBC_ROOT=$(abspath .)
+
+test-c: $(TEST_BIN) models
+	@set -e; for t in $(TEST_BIN); do echo "== $$t"; $(TEST_ENV) $$t; done
+
+VALGRIND := valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all --errors-for-leak-kinds=all -q
+test-c-valgrind: $(TEST_BIN) models
+	@set -e; for t in $(TEST_BIN); do echo "== valgrind $$t"; $(TEST_ENV) MBC_UNDER_VALGRIND=1 $(VALGRIND) $$t; done
+
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+test-c-sanitize:
+	$(MAKE) BUILD=$(BUILD)/asan OPT="-O1 -g $(SAN_FLAGS)" LDFLAGS="$(SAN_FLAGS)" MODELS_OUT=$(abspath $(MODELS_OUT)) VENV=$(abspath $(VENV)) test-c
+
+test-c-clang:
+	$(MAKE) BUILD=$(BUILD)/clang CC=clang MODELS_OUT=$(abspath $(MODELS_OUT)) VENV=$(abspath $(VENV)) test-c
+
+test-py: $(VENV)/.stamp
+	cd tools && ../$(VPY) -m pytest -q tests
+
+# ---- Install ---------------------------------------------------------------
+install: $(LIB)
+	install -d $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/mbc $(DESTDIR)$(PREFIX)/lib/pkgconfig
+	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 include/mbc/*.h $(DESTDIR)$(PREFIX)/include/mbc/
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' mbc.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/mbc.pc
+
+uninstall:
+	rm -f $(DESTDIR)$(PREFIX)/lib/libmbc.a $(DESTDIR)$(PREFIX)/lib/pkgconfig/mbc.pc
+	rm -rf $(DESTDIR)$(PREFIX)/include/mbc
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,537 @@
+/* Packed model loader (docs/model-format.md): validates everything once so
+ * that the accessors below can read the caller's buffer without checks. */
+#include "mbc/model.h"
+#include "mbc/error.h"
+#include "bytes.h"
+#include "crc32.h"
+
+#define HEADER_SIZE 32u
+#define ENTRY_SIZE 16u
+
+/* Record sizes in bytes (the file's layout, docs/model-format.md). */
+enum {
+    SZ_VERT = 12, SZ_TRIS = 6, SZ_NBRO = 4, SZ_PAIR = 4, SZ_AU = 32,
+    SZ_JAW = 32, SZ_FEP = 16, SZ_FEPE = 4, SZ_FPT = 20, SZ_CNTR = 12, SZ_NAME = 32
+};
+
+typedef struct section { uint32_t off, size, count; uint8_t present; } section;
+
+enum { S_NAME, S_VERT, S_TRIS, S_NBRO, S_NBRS, S_AUS, S_AUIN, S_JAW, S_JAWV,
+       S_FEPS, S_FEPE, S_FPTS, S_CNTR, S_KNOWN };
+
+static const char section_tags[S_KNOWN][5] = {
+    "NAME", "VERT", "TRIS", "NBRO", "NBRS", "AUS_", "AUIN", "JAW_", "JAWV",
+    "FEPS", "FEPE", "FPTS", "CNTR"
+};
+static const uint8_t section_record_size[S_KNOWN] = {
+    0, SZ_VERT, SZ_TRIS, SZ_NBRO, SZ_PAIR, SZ_AU, SZ_PAIR, SZ_JAW, SZ_PAIR,
+    SZ_FEP, SZ_FEPE, SZ_FPT, SZ_CNTR
+};
+
+static int tag_index(const uint8_t *p)
+{
+    int i;
+    for (i = 0; i < S_KNOWN; i++)
+        if (p[0] == (uint8_t)section_tags[i][0] && p[1] == (uint8_t)section_tags[i][1] &&
+            p[2] == (uint8_t)section_tags[i][2] && p[3] == (uint8_t)section_tags[i][3])
+            return i;
+    return -1;
+}
+
+static int coord_ok(int32_t c)
+{
+    return c > -MBC_MODEL_MAX_COORD_Q16 && c < MBC_MODEL_MAX_COORD_Q16;
+}
+
+/* A name field: printable ASCII, at least one character, NUL-padded, and a
+ * NUL before the end of the field. Copies it NUL-terminated into out. */
+static int name_ok(const uint8_t *p, uint32_t field, char *out)
+{
+    uint32_t i, n = 0;
+    while (n < field && p[n] != 0) {
+        if (p[n] < 0x21 || p[n] > 0x7e)
+            return 0;
+        n++;
+    }
+    if (n == 0 || n == field)
+        return 0;
+    for (i = n; i < field; i++)
+        if (p[i] != 0)
+            return 0;
+    for (i = 0; i <= n; i++)
+        out[i] = (char)p[i];
+    return 1;
+}
+
+static int str_eq(const char *a, const char *b)
+{
+    while (*a && *a == *b) {
+        a++;
+        b++;
+    }
+    return *a == *b;
+}
+
+/* Header and section table: every offset and size inside the file, on a
+ * 4-byte boundary, no two sections overlapping, no known tag twice. */
+static int read_table(const uint8_t *b, uint32_t size, unsigned flags, section *s)
+{
+    uint32_t hsize = mbc_rd_u16(b + 16), nsec = mbc_rd_u16(b + 18), table_end, i, j;
+    if (hsize < HEADER_SIZE || (hsize & 3u) || hsize > size)
+        return MBC_EHEADER;
+    if (mbc_rd_u32(b + 24) != 0)       /* required-feature bits this reader lacks */
+        return MBC_EUNSUPPORTED;
+    if (nsec > MBC_MODEL_MAX_SECTIONS)
+        return MBC_ELIMIT;
+    table_end = hsize + nsec * ENTRY_SIZE;
+    if (table_end > size)
+        return MBC_ESECTION;
+    if (!(flags & MBC_MODEL_SKIP_CRC) && mbc_crc32(0, b + 16, size - 16) != mbc_rd_u32(b + 12))
+        return MBC_ECRC;
+    for (i = 0; i < nsec; i++) {
+        const uint8_t *e = b + hsize + i * ENTRY_SIZE;
+        uint32_t off = mbc_rd_u32(e + 4), len = mbc_rd_u32(e + 8);
+        int t = tag_index(e);
+        if ((off & 3u) || off < table_end || off > size || len > size - off)
+            return MBC_ESECTION;
+        for (j = 0; j < i; j++) {       /* overlap with an earlier section? */
+            const uint8_t *o = b + hsize + j * ENTRY_SIZE;
+            uint32_t ooff = mbc_rd_u32(o + 4), olen = mbc_rd_u32(o + 8);
+            if (len && olen && off < ooff + olen && ooff < off + len)
+                return MBC_ESECTION;
+        }
+        if (t < 0)
+            continue;                   /* newer minor version: skip what we don't know */
+        if (s[t].present)
+            return MBC_ESECTION;
+        s[t].present = 1;
+        s[t].off = off;
+        s[t].size = len;
+        s[t].count = mbc_rd_u32(e + 12);
+        if (t == S_NAME ? len != SZ_NAME
+                        : (s[t].count > len / section_record_size[t] ||
+                           s[t].count * section_record_size[t] != len))
+            return MBC_ESECTION;
+    }
+    return MBC_OK;
+}
+
+static int check_geometry(mbc_model *m, const section *s)
+{
+    uint32_t i, k;
+    const uint8_t *b = m->base;
+    if (s[S_VERT].count < 3 || s[S_TRIS].count < 1)
+        return MBC_ECOUNT;
+    if (s[S_VERT].count > MBC_MODEL_MAX_VERTICES || s[S_TRIS].count > MBC_MODEL_MAX_TRIANGLES)
+        return MBC_ELIMIT;
+    m->vertex_count = (uint16_t)s[S_VERT].count;
+    m->triangle_count = (uint16_t)s[S_TRIS].count;
+    for (i = 0; i < 3u * m->vertex_count; i++)
+        if (!coord_ok(mbc_rd_i32(b + m->off_vert + 4u * i)))
+            return MBC_EVALUE;
+    for (i = 0; i < m->triangle_count; i++) {
+        const uint8_t *t = b + m->off_tris + SZ_TRIS * i;
+        uint16_t a = mbc_rd_u16(t), c = mbc_rd_u16(t + 2), d = mbc_rd_u16(t + 4);
+        if (a >= m->vertex_count || c >= m->vertex_count || d >= m->vertex_count)
+            return MBC_EINDEX;
+        if (a == c || c == d || a == d)
+            return MBC_EVALUE;
+    }
+    /* Neighbour lists: offsets start at 0, never decrease, end at the entry count. */
+    if (s[S_NBRO].count != m->vertex_count + 1u)
+        return MBC_ECOUNT;
+    m->neighbour_entry_count = s[S_NBRS].count;
+    if (mbc_rd_u32(b + m->off_nbro) != 0 ||
+        mbc_rd_u32(b + m->off_nbro + 4u * m->vertex_count) != m->neighbour_entry_count)
+        return MBC_EINDEX;
+    for (i = 0; i < m->vertex_count; i++) {
+        uint32_t first = mbc_rd_u32(b + m->off_nbro + 4u * i);
+        uint32_t end = mbc_rd_u32(b + m->off_nbro + 4u * i + 4u), sum = 0;
+        if (end < first || end > m->neighbour_entry_count)
+            return MBC_EINDEX;
+        for (k = first; k < end; k++) {
+            const uint8_t *e = b + m->off_nbrs + SZ_PAIR * k;
+            uint16_t v = mbc_rd_u16(e);
+            if (v >= m->vertex_count || v == i)
+                return MBC_EINDEX;
+            sum += mbc_rd_u16(e + 2);
+        }
+        if (end > first && sum != MBC_Q15_ONE)  /* eq 4.1 must reproduce a uniform move */
+            return MBC_EVALUE;
+    }
+    return MBC_OK;
+}
+
+static int check_pairs(const mbc_model *m, uint32_t off, uint32_t count)
+{
+    uint32_t k;
+    for (k = 0; k < count; k++) {
+        const uint8_t *e = m->base + off + SZ_PAIR * k;
+        if (mbc_rd_u16(e) >= m->vertex_count)
+            return MBC_EINDEX;
+        if (mbc_rd_u16(e + 2) > MBC_Q15_ONE)
+            return MBC_EVALUE;
+    }
+    return MBC_OK;
+}
+
+static int check_aus(mbc_model *m, const section *s)
+{
+    uint32_t i, j;
+    int err;
+    if (s[S_AUS].present != s[S_AUIN].present)
+        return MBC_EMISSING;
+    if (!s[S_AUS].present)
+        return MBC_OK;
+    if (s[S_AUS].count > MBC_MODEL_MAX_AUS)
+        return MBC_ELIMIT;
+    m->au_count = (uint16_t)s[S_AUS].count;
+    m->influence_entry_count = s[S_AUIN].count;
+    if ((err = check_pairs(m, m->off_auin, m->influence_entry_count)) != MBC_OK)
+        return err;
+    for (i = 0; i < m->au_count; i++) {
+        const uint8_t *r = m->base + m->off_aus + SZ_AU * i;
+        mbc_au_info au;
+        int32_t pa[3], pe[3];
+        uint16_t v0, w0;
+        if (!name_ok(r, MBC_MODEL_AU_NAME_LEN, au.name))
+            return MBC_EVALUE;
+        mbc_model_au(m, i, &au);
+        if (au.attach >= m->vertex_count || au.effect >= m->vertex_count)
+            return MBC_EINDEX;
+        if (au.attach == au.effect || au.side > MBC_AU_RIGHT)
+            return MBC_EVALUE;
+        if (au.min_pct < -1000 || au.max_pct > 1000 || au.min_pct > au.stationary_pct ||
+            au.stationary_pct > au.max_pct)
+            return MBC_EVALUE;
+        if (au.influence_count < 1 || au.influence_first > m->influence_entry_count ||
+            au.influence_count > m->influence_entry_count - au.influence_first)
+            return MBC_EINDEX;
+        mbc_model_au_influence(m, au.influence_first, &v0, &w0);
+        if (v0 != au.effect || w0 != MBC_Q15_ONE)   /* the effect vertex moves fully, first */
+            return MBC_EVALUE;
+        mbc_model_vertex(m, au.attach, pa);
+        mbc_model_vertex(m, au.effect, pe);
+        if (pa[0] == pe[0] && pa[1] == pe[1] && pa[2] == pe[2])  /* rest length 0 */
+            return MBC_EVALUE;
+        for (j = 0; j < i; j++) {
+            char other[MBC_MODEL_AU_NAME_LEN + 1];
+            (void)name_ok(m->base + m->off_aus + SZ_AU * j, MBC_MODEL_AU_NAME_LEN, other);
+            if (str_eq(other, au.name))
+                return MBC_EVALUE;
+        }
+    }
+    return MBC_OK;
+}
+
+static int check_jaw(mbc_model *m, const section *s)
+{
+    mbc_jaw_info jaw;
+    int64_t len2 = 0;
+    int i;
+    if (s[S_JAW].present != s[S_JAWV].present)
+        return MBC_EMISSING;
+    if (!s[S_JAW].present)
+        return MBC_OK;
+    if (s[S_JAW].count != 1 || s[S_JAWV].count > 0xffffu)
+        return MBC_ECOUNT;
+    m->has_jaw = 1;
+    m->jaw_vertex_count = (uint16_t)s[S_JAWV].count;
+    (void)mbc_model_jaw(m, &jaw);
+    if (jaw.au >= m->au_count)
+        return MBC_EINDEX;
+    for (i = 0; i < 3; i++) {
+        if (!coord_ok(jaw.pivot_q16[i]) || jaw.axis_q16[i] < -65536 || jaw.axis_q16[i] > 65536)
+            return MBC_EVALUE;
+        len2 += (int64_t)jaw.axis_q16[i] * jaw.axis_q16[i];
+    }
+    /* unit axis within 1 %: |a|^2 in Q32 */
+    if (len2 < (int64_t)4252017623LL || len2 > (int64_t)4337916969LL)
+        return MBC_EVALUE;
+    if (jaw.max_angle_deg_q16 < 0 || jaw.max_angle_deg_q16 > 90 * 65536)
+        return MBC_EVALUE;
+    return check_pairs(m, m->off_jawv, m->jaw_vertex_count);
+}
+
+static int check_feps(mbc_model *m, const section *s)
+{
+    uint32_t i, j, k;
+    if (s[S_FEPS].present != s[S_FEPE].present)
+        return MBC_EMISSING;
+    if (!s[S_FEPS].present)
+        return MBC_OK;
+    if (s[S_FEPS].count > MBC_MODEL_MAX_FEPS)
+        return MBC_ELIMIT;
+    if (m->au_count == 0)
+        return MBC_EMISSING;
+    m->fep_count = (uint16_t)s[S_FEPS].count;
+    m->fep_entry_count = s[S_FEPE].count;
+    for (k = 0; k < m->fep_entry_count; k++) {
+        uint16_t au;
+        int16_t pct;
+        mbc_au_info a;
+        mbc_model_fep_entry(m, k, &au, &pct);
+        if (au >= m->au_count)
+            return MBC_EINDEX;
+        mbc_model_au(m, au, &a);
+        if (pct < a.min_pct || pct > a.max_pct)
+            return MBC_EVALUE;
+    }
+    for (i = 0; i < m->fep_count; i++) {
+        mbc_fep_info f;
+        if (!name_ok(m->base + m->off_feps + SZ_FEP * i, MBC_MODEL_FEP_NAME_LEN, f.name))
+            return MBC_EVALUE;
+        mbc_model_fep(m, i, &f);
+        if (f.first > m->fep_entry_count || f.count > m->fep_entry_count - f.first)
+            return MBC_EINDEX;
+        for (j = 0; j < i; j++) {
+            mbc_fep_info g;
+            mbc_model_fep(m, j, &g);
+            if (str_eq(g.name, f.name))
+                return MBC_EVALUE;
+        }
+    }
+    return MBC_OK;
+}
+
+static int check_points(mbc_model *m, const section *s)
+{
+    uint32_t i;
+    int32_t c[3];
+    if (s[S_FPTS].present) {
+        if (s[S_FPTS].count > MBC_MODEL_MAX_FEATURE_POINTS)
+            return MBC_ELIMIT;
+        m->feature_point_count = (uint16_t)s[S_FPTS].count;
+        for (i = 0; i < m->feature_point_count; i++) {
+            char name[MBC_MODEL_FP_NAME_LEN];
+            const uint8_t *r = m->base + m->off_fpts + SZ_FPT * i;
+            if (!name_ok(r, MBC_MODEL_FP_NAME_LEN, name))
+                return MBC_EVALUE;
+            if (mbc_rd_u16(r + 16) >= m->vertex_count)
+                return MBC_EINDEX;
+        }
+    }
+    if (s[S_CNTR].count != 1)
+        return MBC_ECOUNT;
+    mbc_model_centre(m, c);
+    for (i = 0; i < 3; i++)
+        if (!coord_ok(c[i]))
+            return MBC_EVALUE;
+    if (s[S_NAME].present && !name_ok(m->base + s[S_NAME].off, SZ_NAME, m->name))
+        return MBC_EVALUE;
+    return MBC_OK;
+}
+
+static int load(mbc_model *m, const uint8_t *b, size_t len, unsigned flags)
+{
+    section s[S_KNOWN];
+    uint32_t size;
+    int i, err;
+    for (i = 0; i < S_KNOWN; i++)
+        s[i].off = s[i].size = s[i].count = s[i].present = 0;
+    if (len < HEADER_SIZE)
+        return MBC_ETRUNC;
+    if (b[0] != 'M' || b[1] != 'B' || b[2] != 'C' || b[3] != 'M')
+        return MBC_EMAGIC;
+    if (mbc_rd_u16(b + 4) != MBC_MODEL_VERSION_MAJOR)
+        return MBC_EVERSION;
+    size = mbc_rd_u32(b + 8);
+    if (size < HEADER_SIZE || (size & 3u))
+        return MBC_EHEADER;
+    if (size > len)
+        return MBC_ETRUNC;
+    if ((err = read_table(b, size, flags, s)) != MBC_OK)
+        return err;
+    if (!s[S_VERT].present || !s[S_TRIS].present || !s[S_NBRO].present ||
+        !s[S_NBRS].present || !s[S_CNTR].present)
+        return MBC_EMISSING;
+    m->base = b;
+    m->size = size;
+    m->crc = mbc_rd_u32(b + 12);
+    m->version_minor = mbc_rd_u16(b + 6);
+    m->model_id = mbc_rd_u32(b + 20);
+    m->off_vert = s[S_VERT].off; m->off_tris = s[S_TRIS].off;
+    m->off_nbro = s[S_NBRO].off; m->off_nbrs = s[S_NBRS].off;
+    m->off_aus = s[S_AUS].off;   m->off_auin = s[S_AUIN].off;
+    m->off_jaw = s[S_JAW].off;   m->off_jawv = s[S_JAWV].off;
+    m->off_feps = s[S_FEPS].off; m->off_fepe = s[S_FEPE].off;
+    m->off_fpts = s[S_FPTS].off; m->off_cntr = s[S_CNTR].off;
+    if ((err = check_geometry(m, s)) != MBC_OK || (err = check_aus(m, s)) != MBC_OK ||
+        (err = check_jaw(m, s)) != MBC_OK || (err = check_feps(m, s)) != MBC_OK)
+        return err;
+    return check_points(m, s);
+}
+
+int mbc_model_load(mbc_model *m, const void *buf, size_t len, unsigned flags)
+{
+    int err;
+    uint32_t i;
+    if (!m)
+        return MBC_EINVAL;
+    for (i = 0; i < sizeof *m; i++)
+        ((uint8_t *)m)[i] = 0;
+    if (!buf)
+        return MBC_EINVAL;
+    err = load(m, (const uint8_t *)buf, len, flags);
+    if (err != MBC_OK)
+        for (i = 0; i < sizeof *m; i++)
+            ((uint8_t *)m)[i] = 0;
+    return err;
+}
+
+/* ---- accessors ----------------------------------------------------------- */
+
+void mbc_model_vertex(const mbc_model *m, uint32_t i, int32_t xyz_q16[3])
+{
+    const uint8_t *p = m->base + m->off_vert + SZ_VERT * i;
+    xyz_q16[0] = mbc_rd_i32(p);
+    xyz_q16[1] = mbc_rd_i32(p + 4);
+    xyz_q16[2] = mbc_rd_i32(p + 8);
+}
+
+void mbc_model_triangle(const mbc_model *m, uint32_t i, uint16_t abc[3])
+{
+    const uint8_t *p = m->base + m->off_tris + SZ_TRIS * i;
+    abc[0] = mbc_rd_u16(p);
+    abc[1] = mbc_rd_u16(p + 2);
+    abc[2] = mbc_rd_u16(p + 4);
+}
+
+void mbc_model_neighbours(const mbc_model *m, uint32_t v, uint32_t *first, uint32_t *count)
+{
+    const uint8_t *p = m->base + m->off_nbro + SZ_NBRO * v;
+    *first = mbc_rd_u32(p);
+    *count = mbc_rd_u32(p + 4) - *first;
+}
+
+static void read_pair(const uint8_t *p, uint16_t *vertex, uint16_t *weight_q15)
+{
+    *vertex = mbc_rd_u16(p);
+    *weight_q15 = mbc_rd_u16(p + 2);
+}
+
+void mbc_model_neighbour(const mbc_model *m, uint32_t k, uint16_t *vertex, uint16_t *weight_q15)
+{
+    read_pair(m->base + m->off_nbrs + SZ_PAIR * k, vertex, weight_q15);
+}
+
+void mbc_model_au(const mbc_model *m, uint32_t i, mbc_au_info *au)
+{
+    const uint8_t *p = m->base + m->off_aus + SZ_AU * i;
+    int k;
+    for (k = 0; k < MBC_MODEL_AU_NAME_LEN; k++)
+        au->name[k] = (char)p[k];
+    au->name[MBC_MODEL_AU_NAME_LEN] = 0;
+    au->attach = mbc_rd_u16(p + 8);
+    au->effect = mbc_rd_u16(p + 10);
+    au->min_pct = mbc_rd_i16(p + 12);
+    au->max_pct = mbc_rd_i16(p + 14);
+    au->stationary_pct = mbc_rd_i16(p + 16);
+    au->side = mbc_rd_u16(p + 18);
+    au->influence_first = mbc_rd_u32(p + 20);
+    au->influence_count = mbc_rd_u32(p + 24);
+}
+
+void mbc_model_au_influence(const mbc_model *m, uint32_t k, uint16_t *vertex, uint16_t *weight_q15)
+{
+    read_pair(m->base + m->off_auin + SZ_PAIR * k, vertex, weight_q15);
+}
+
+int mbc_model_jaw(const mbc_model *m, mbc_jaw_info *jaw)
+{
+    const uint8_t *p = m->base + m->off_jaw;
+    int i;
+    if (!m->has_jaw)
+        return MBC_EMISSING;
+    for (i = 0; i < 3; i++) {
+        jaw->pivot_q16[i] = mbc_rd_i32(p + 4 * i);
+        jaw->axis_q16[i] = mbc_rd_i32(p + 12 + 4 * i);
+    }
+    jaw->max_angle_deg_q16 = mbc_rd_i32(p + 24);
+    jaw->au = mbc_rd_u16(p + 28);
+    jaw->vertex_count = m->jaw_vertex_count;
+    return MBC_OK;
+}
+
+void mbc_model_jaw_vertex(const mbc_model *m, uint32_t k, uint16_t *vertex, uint16_t *weight_q15)
+{
+    read_pair(m->base + m->off_jawv + SZ_PAIR * k, vertex, weight_q15);
+}
+
+void mbc_model_fep(const mbc_model *m, uint32_t i, mbc_fep_info *fep)
+{
+    const uint8_t *p = m->base + m->off_feps + SZ_FEP * i;
+    int k;
+    for (k = 0; k < MBC_MODEL_FEP_NAME_LEN; k++)
+        fep->name[k] = (char)p[k];
+    fep->name[MBC_MODEL_FEP_NAME_LEN] = 0;
+    fep->first = mbc_rd_u16(p + 12);
+    fep->count = mbc_rd_u16(p + 14);
+}
+
+void mbc_model_fep_entry(const mbc_model *m, uint32_t k, uint16_t *au, int16_t *pct)
+{
+    const uint8_t *p = m->base + m->off_fepe + SZ_FEPE * k;
+    *au = p[0];
+    *pct = mbc_rd_i16(p + 2);
+}
+
+void mbc_model_feature_point(const mbc_model *m, uint32_t i, char name[MBC_MODEL_FP_NAME_LEN], uint16_t *vertex)
+{
+    const uint8_t *p = m->base + m->off_fpts + SZ_FPT * i;
+    int k;
+    for (k = 0; k < MBC_MODEL_FP_NAME_LEN; k++)
+        name[k] = (char)p[k];
+    *vertex = mbc_rd_u16(p + 16);
+}
+
+void mbc_model_centre(const mbc_model *m, int32_t xyz_q16[3])
+{
+    const uint8_t *p = m->base + m->off_cntr;
+    xyz_q16[0] = mbc_rd_i32(p);
+    xyz_q16[1] = mbc_rd_i32(p + 4);
+    xyz_q16[2] = mbc_rd_i32(p + 8);
+}
+
+int mbc_model_find_au(const mbc_model *m, const char *name)
+{
+    uint32_t i;
+    mbc_au_info au;
+    if (!m || !name)
+        return MBC_EINVAL;
+    for (i = 0; i < m->au_count; i++) {
+        mbc_model_au(m, i, &au);
+        if (str_eq(au.name, name))
+            return (int)i;
+    }
+    return MBC_EMISSING;
+}
+
+int mbc_model_find_fep(const mbc_model *m, const char *name)
+{
+    uint32_t i;
+    mbc_fep_info f;
+    if (!m || !name)
+        return MBC_EINVAL;
+    for (i = 0; i < m->fep_count; i++) {
+        mbc_model_fep(m, i, &f);
+        if (str_eq(f.name, name))
+            return (int)i;
+    }
+    return MBC_EMISSING;
+}
+
+int mbc_model_find_feature_point(const mbc_model *m, const char *name)
+{
+    uint32_t i;
+    char n[MBC_MODEL_FP_NAME_LEN];
+    uint16_t v;
+    if (!m || !name)
+        return MBC_EINVAL;
+    for (i = 0; i < m->feature_point_count; i++) {
+        mbc_model_feature_point(m, i, n, &v);
+        if (str_eq(n, name))
+            return (int)i;
+    }
+    return MBC_EMISSING;
+}
