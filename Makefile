@@ -60,6 +60,12 @@ $(BUILD)/tests/%: tests/%.c $(LIB) $(TEST_SUPPORT_OBJ) $(wildcard tests/support/
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -Itests -Isrc -o $@ $< $(TEST_SUPPORT_OBJ) $(LIB) $(TEST_LIBS) $(LDFLAGS)
 
+# Tests that link generated sources get explicit rules.
+$(BUILD)/tests/test_model: tests/test_model.c $(MODELS_OUT)/generic_head_model.c $(LIB) $(TEST_SUPPORT_OBJ)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -Itests -Isrc -I$(MODELS_OUT) -o $@ $< $(MODELS_OUT)/generic_head_model.c \
+	    $(TEST_SUPPORT_OBJ) $(LIB) $(TEST_LIBS) $(LDFLAGS)
+
 # ---- Python tooling (packer) in a private virtual environment -------------
 $(VENV)/.stamp: tools/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -69,11 +75,27 @@ $(VENV)/.stamp: tools/pyproject.toml
 venv: $(VENV)/.stamp
 
 # ---- Packed models ---------------------------------------------------------
+SHARED     ?= ../shared
 MODELS_OUT := $(BUILD)/models
-$(MODELS_OUT)/generic_head.mbm: models/generic_head.mbt $(VENV)/.stamp $(wildcard tools/mbc_pack/*.py tools/mbc_pack/readers/*.py)
+PACK_DEPS  := $(VENV)/.stamp $(wildcard tools/mbc_pack/*.py tools/mbc_pack/readers/*.py)
+PACK       := $(VENV)/bin/mbc-pack -q
+MODEL_FILES := $(MODELS_OUT)/generic_head.mbm $(MODELS_OUT)/octa.mbm
+ifneq ($(wildcard $(SHARED)/data/candide3.wfm),)
+MODEL_FILES += $(MODELS_OUT)/candide3.mbm
+endif
+
+$(MODELS_OUT)/generic_head.mbm $(MODELS_OUT)/generic_head_model.c: models/generic_head.mbt $(PACK_DEPS)
 	@mkdir -p $(@D)
-	$(VENV)/bin/mbc-pack models/generic_head.mbt -o $@ --c-source $(MODELS_OUT)/generic_head_model.c --c-name mbc_model_generic_head
-models: $(MODELS_OUT)/generic_head.mbm
+	$(PACK) models/generic_head.mbt -o $(MODELS_OUT)/generic_head.mbm --model-id 1 \
+	    --c-source $(MODELS_OUT)/generic_head_model.c --c-name mbc_model_generic_head \
+	    --write-source $(MODELS_OUT)/generic_head.validated.mbt
+$(MODELS_OUT)/octa.mbm: tests/data/octa.mbt $(PACK_DEPS)
+	@mkdir -p $(@D)
+	$(PACK) $< -o $@
+$(MODELS_OUT)/candide3.mbm: $(SHARED)/data/candide3.wfm models/candide3.anim.mbt $(PACK_DEPS)
+	@mkdir -p $(@D)
+	$(PACK) $< --overlay models/candide3.anim.mbt -o $@ --model-id 3
+models: $(MODEL_FILES)
 
 # ---- Tests -----------------------------------------------------------------
 deps:
@@ -86,13 +108,13 @@ test: deps
 	$(MAKE) test-c-clang
 
 # Tests find packed models and shared data through these variables.
-TEST_ENV = MBC_MODELS=$(abspath $(MODELS_OUT)) MBC_SHARED=$(abspath ../shared) MBC_TOOLS_PY=$(abspath $(VPY)) MBC_ROOT=$(abspath .)
+TEST_ENV = MBC_MODELS=$(abspath $(MODELS_OUT)) MBC_SHARED=$(abspath $(SHARED)) MBC_TOOLS_PY=$(abspath $(VPY)) MBC_ROOT=$(abspath .)
 
-test-c: $(TEST_BIN) models
+test-c: models $(TEST_BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== $$t"; $(TEST_ENV) $$t; done
 
 VALGRIND := valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all --errors-for-leak-kinds=all -q
-test-c-valgrind: $(TEST_BIN) models
+test-c-valgrind: models $(TEST_BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== valgrind $$t"; $(TEST_ENV) MBC_UNDER_VALGRIND=1 $(VALGRIND) $$t; done
 
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer

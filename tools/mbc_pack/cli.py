@@ -13,6 +13,7 @@ from .readers import read_model
 from .validate import validate
 from .mbm import PackOptions, pack
 from .csource import c_source
+from .mbt_writer import to_mbt
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -28,6 +29,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="32-bit model identifier written into the header (default 0)")
     p.add_argument("--au-rings", type=int, default=2,
                    help="how many rings of neighbours an AU's effect vertex moves (default 2)")
+    p.add_argument("--write-source", metavar="FILE.mbt",
+                   help="also write the validated model as .mbt text (full float precision)")
     p.add_argument("--strict", action="store_true", help="holes and non-manifold edges are errors")
     p.add_argument("-q", "--quiet", action="store_true", help="print errors only")
     p.add_argument("--version", action="version", version=f"mbc-pack {__version__}")
@@ -60,6 +63,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     for w in report.warnings:
         print(f"mbc-pack: warning: {w}", file=sys.stderr)
     _write(args.output, blob)
+    if args.write_source:
+        _write(args.write_source, to_mbt(model), "w")
     if c_pair:
         _write(os.path.splitext(args.c_source)[0] + ".h", c_pair[0], "w")
         _write(args.c_source, c_pair[1], "w")

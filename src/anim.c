@@ -1,0 +1,345 @@
+/* Animation engine state, queues and the per-frame updates of SPEC 6.2 and
+ * 6.4 (eq 6.1-6.2). The mesh deformation is in anim_deform.c. */
+#include "anim_internal.h"
+#include "mbc/error.h"
+
+static uint32_t ms_to_frames(const mbc_anim *a, uint32_t ms)
+{
+    return (uint32_t)(((uint64_t)ms * a->fps + 500u) / 1000u);
+}
+
+size_t mbc_anim_size(uint32_t max_vertices, uint32_t max_triangles)
+{
+    (void)max_triangles;        /* normals accumulate per vertex: no per-triangle state */
+    if (max_vertices < 3 || max_vertices > MBC_MODEL_MAX_VERTICES)
+        return 0;
+    return sizeof(mbc_anim) + (size_t)max_vertices * ANIM_BYTES_PER_VERTEX;
+}
+
+/* Cache each AU's definition and its rest vector D = V_effect - V_attach
+ * (eq 6.3-6.5) from the current rest mesh. */
+static void cache_aus(mbc_anim *a)
+{
+    const mbc_q16_t *rest = anim_rest(a);
+    uint32_t i;
+    int k;
+    for (i = 0; i < a->au_count; i++) {
+        anim_au *s = &a->au[i];
+        for (k = 0; k < 3; k++)
+            s->rest_vec_q16[k] = rest[3u * s->effect + (uint32_t)k] - rest[3u * s->attach + (uint32_t)k];
+        s->cur_q16 = s->dst_q16 = s->stat_q16;
+        s->finish = 0;
+    }
+}
+
+/* Normal accumulation shift: the largest face cross product, with margin for
+ * deformation (edges up to 4x), times the largest valence must fit int32. */
+static void choose_normal_shift(mbc_anim *a)
+{
+    const mbc_q16_t *p = anim_rest(a);
+    uint64_t max_e = 1, cross;
+    uint32_t t, k, sh = 0;
+    for (t = 0; t < a->model.triangle_count; t++) {
+        uint16_t v[3];
+        mbc_model_triangle(&a->model, t, v);
+        for (k = 0; k < 3; k++) {
+            uint32_t i = v[k], j = v[(k + 1) % 3], c;
+            for (c = 0; c < 3; c++) {
+                int64_t d = (int64_t)p[3 * i + c] - p[3 * j + c];
+                uint64_t ad = (uint64_t)(d < 0 ? -d : d);
+                max_e = ad > max_e ? ad : max_e;
+            }
+        }
+    }
+    /* |cross| <= 2 (4 * sqrt(3) max_e)^2 < 100 max_e^2; up to 64 faces a vertex */
+    cross = 100u * max_e * max_e;
+    while ((cross >> sh) > ((uint64_t)1 << 24))
+        sh++;
+    a->normal_shift = sh;
+}
+
+int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
+{
+    uint32_t i;
+    mbc_jaw_info jaw;
+    if (!a || !m || !m->base || fps < MBC_ANIM_MIN_FPS || fps > MBC_ANIM_MAX_FPS)
+        return MBC_EINVAL;
+    if (m->au_count > MBC_MODEL_MAX_AUS)
+        return MBC_ELIMIT;
+    if (size < mbc_anim_size(m->vertex_count, m->triangle_count))
+        return MBC_ESMALL;
+    a->model = *m;
+    a->fps = fps;
+    a->frame = 0;
+    a->vertex_count = m->vertex_count;
+    a->rest_return_frames = ms_to_frames(a, MBC_ANIM_DEFAULT_REST_MS);
+    a->au_count = m->au_count;
+    a->jaw_au = -1;
+    for (i = 0; i < m->au_count; i++) {
+        mbc_au_info info;
+        anim_au *s = &a->au[i];
+        mbc_model_au(m, i, &info);
+        s->attach = info.attach;
+        s->effect = info.effect;
+        s->min_q16 = (mbc_q16_t)info.min_pct * MBC_Q16_ONE;
+        s->max_q16 = (mbc_q16_t)info.max_pct * MBC_Q16_ONE;
+        s->stat_q16 = (mbc_q16_t)info.stationary_pct * MBC_Q16_ONE;
+        s->influence_first = info.influence_first;
+        s->influence_count = info.influence_count;
+    }
+    if (mbc_model_jaw(m, &jaw) == MBC_OK) {
+        a->jaw_au = jaw.au;
+        a->jaw = jaw;
+    }
+    for (i = 0; i < m->vertex_count; i++)
+        mbc_model_vertex(m, i, anim_rest(a) + 3 * i);
+    mbc_anim_clear_queues(a);
+    a->face_busy_until = 0;
+    a->resting = 1;
+    mbc_pose_identity(&a->pose);
+    for (i = 0; i < ANIM_CHANNELS; i++)
+        a->chan[i].active = 0;
+    cache_aus(a);
+    choose_normal_shift(a);
+    mbc_anim_deform(a);
+    return MBC_OK;
+}
+
+int mbc_anim_set_rest(mbc_anim *a, const mbc_q16_t *xyz_q16, uint32_t vertex_count)
+{
+    uint32_t i;
+    if (!a || !xyz_q16 || vertex_count != a->vertex_count)
+        return MBC_EINVAL;
+    for (i = 0; i < 3 * vertex_count; i++)
+        if (xyz_q16[i] <= -MBC_MODEL_MAX_COORD_Q16 || xyz_q16[i] >= MBC_MODEL_MAX_COORD_Q16)
+            return MBC_EVALUE;
+    for (i = 0; i < 3 * vertex_count; i++)
+        anim_rest(a)[i] = xyz_q16[i];
+    cache_aus(a);
+    choose_normal_shift(a);
+    mbc_anim_deform(a);
+    return MBC_OK;
+}
+
+void mbc_anim_clear_queues(mbc_anim *a)
+{
+    a->face_head = a->face_len = 0;
+    a->motion_head = a->motion_len = 0;
+}
+
+void mbc_anim_set_rest_return(mbc_anim *a, uint32_t ms)
+{
+    a->rest_return_frames = ms_to_frames(a, ms);
+}
+
+static uint32_t start_frame(const mbc_anim *a, uint32_t start_ms)
+{
+    return ms_to_frames(a, start_ms);
+}
+
+int mbc_anim_push_face(mbc_anim *a, const mbc_face_event *e)
+{
+    if (!a || !e)
+        return MBC_EINVAL;
+    if ((e->kind == MBC_FACE_AU && e->index >= a->au_count) ||
+        (e->kind == MBC_FACE_FEP && e->index >= a->model.fep_count) || e->kind > MBC_FACE_FEP)
+        return MBC_EINDEX;
+    if (a->face_len &&
+        e->start_ms < a->face_q[(a->face_head + a->face_len - 1) % MBC_ANIM_QUEUE_LEN].start_ms)
+        return MBC_EVALUE;
+    if (a->face_len >= MBC_ANIM_QUEUE_LEN)
+        return MBC_ESMALL;
+    a->face_q[(a->face_head + a->face_len) % MBC_ANIM_QUEUE_LEN] = *e;
+    a->face_len++;
+    return MBC_OK;
+}
+
+int mbc_anim_push_motion(mbc_anim *a, const mbc_motion_event *e)
+{
+    if (!a || !e)
+        return MBC_EINVAL;
+    if ((e->mask & ~(uint32_t)(2 * MBC_MOTION_SCALE - 1)) ||
+        ((e->mask & MBC_MOTION_SCALE) && (e->from.scale_q16 <= 0 || e->to.scale_q16 <= 0)))
+        return MBC_EVALUE;
+    if (a->motion_len &&
+        e->start_ms < a->motion_q[(a->motion_head + a->motion_len - 1) % MBC_ANIM_QUEUE_LEN].start_ms)
+        return MBC_EVALUE;
+    if (a->motion_len >= MBC_ANIM_QUEUE_LEN)
+        return MBC_ESMALL;
+    a->motion_q[(a->motion_head + a->motion_len) % MBC_ANIM_QUEUE_LEN] = *e;
+    a->motion_len++;
+    return MBC_OK;
+}
+
+static mbc_q16_t clamp_au(const anim_au *s, mbc_q16_t v)
+{
+    return mbc_clamp32(v, s->min_q16, s->max_q16);
+}
+
+static void set_destination(anim_au *s, mbc_q16_t dst, uint32_t finish)
+{
+    s->dst_q16 = clamp_au(s, dst);
+    s->finish = finish;
+}
+
+/* FEP: listed AUs to E_stat + (pct - E_stat) * intensity / 100, all others
+ * to E_stat (SPEC 6.2: an expression is one parameter). */
+static void start_fep(mbc_anim *a, uint32_t fep, mbc_q16_t intensity_q16, uint32_t finish)
+{
+    mbc_fep_info f;
+    uint32_t i, k;
+    intensity_q16 = mbc_clamp32(intensity_q16, 0, 100 * MBC_Q16_ONE);
+    for (i = 0; i < a->au_count; i++)
+        set_destination(&a->au[i], a->au[i].stat_q16, finish);
+    mbc_model_fep(&a->model, fep, &f);
+    for (k = f.first; k < (uint32_t)f.first + f.count; k++) {
+        uint16_t au;
+        int16_t pct;
+        anim_au *s;
+        int64_t delta;
+        mbc_model_fep_entry(&a->model, k, &au, &pct);
+        s = &a->au[au];
+        delta = ((int64_t)pct * MBC_Q16_ONE - s->stat_q16) * intensity_q16;
+        set_destination(s, s->stat_q16 + (mbc_q16_t)(delta / (100 * MBC_Q16_ONE)), finish);
+    }
+}
+
+/* Start the facial events due before `now` (the frame being computed). */
+static void start_face_events(mbc_anim *a, uint32_t now)
+{
+    while (a->face_len) {
+        const mbc_face_event *e = &a->face_q[a->face_head];
+        uint32_t s = start_frame(a, e->start_ms), finish, busy;
+        if (s >= now)
+            break;
+        if (s < now - 1)
+            s = now - 1;                   /* late: starts at the next frame */
+        finish = s + ms_to_frames(a, e->duration_ms);
+        if (finish < now)
+            finish = now;
+        if (e->kind == MBC_FACE_AU)
+            set_destination(&a->au[e->index], e->value_q16, finish);
+        else
+            start_fep(a, e->index, e->value_q16, finish);
+        busy = finish + ms_to_frames(a, e->hold_ms);
+        a->face_busy_until = busy > a->face_busy_until ? busy : a->face_busy_until;
+        a->resting = 0;
+        a->face_head = (uint8_t)((a->face_head + 1) % MBC_ANIM_QUEUE_LEN);
+        a->face_len--;
+    }
+    /* SPEC 6.4: when the facial queue runs out, every AU returns to rest. */
+    if (!a->face_len && !a->resting && now - 1 >= a->face_busy_until) {
+        uint32_t i;
+        for (i = 0; i < a->au_count; i++)
+            set_destination(&a->au[i], a->au[i].stat_q16, now - 1 + a->rest_return_frames);
+        a->resting = 1;
+    }
+}
+
+/* eq 6.1-6.2: E <- E + (E_dst - E) sigma, sigma = 1 / frames left. */
+static void update_extensions(mbc_anim *a, uint32_t now)
+{
+    uint32_t i;
+    for (i = 0; i < a->au_count; i++) {
+        anim_au *s = &a->au[i];
+        if (s->cur_q16 == s->dst_q16)
+            continue;
+        if (s->finish <= now)
+            s->cur_q16 = s->dst_q16;
+        else
+            s->cur_q16 += (mbc_q16_t)(((int64_t)s->dst_q16 - s->cur_q16) / (int64_t)(s->finish - (now - 1)));
+    }
+}
+
+static mbc_q16_t pose_component(const mbc_pose *p, uint32_t c)
+{
+    return c < 3 ? p->rot[c] : c < 6 ? p->translate_q16[c - 3] : p->scale_q16;
+}
+
+static void set_pose_component(mbc_pose *p, uint32_t c, mbc_q16_t v)
+{
+    if (c < 3)
+        p->rot[c] = v;
+    else if (c < 6)
+        p->translate_q16[c - 3] = v;
+    else
+        p->scale_q16 = v;
+}
+
+static const uint32_t channel_mask[ANIM_CHANNELS] = {
+    MBC_MOTION_ROT_X, MBC_MOTION_ROT_Y, MBC_MOTION_ROT_Z,
+    MBC_MOTION_TRANSLATE, MBC_MOTION_TRANSLATE, MBC_MOTION_TRANSLATE, MBC_MOTION_SCALE
+};
+
+static void start_motion_events(mbc_anim *a, uint32_t now)
+{
+    while (a->motion_len) {
+        const mbc_motion_event *e = &a->motion_q[a->motion_head];
+        uint32_t s = start_frame(a, e->start_ms), c;
+        if (s >= now)
+            break;
+        if (s < now - 1)
+            s = now - 1;
+        for (c = 0; c < ANIM_CHANNELS; c++) {
+            anim_channel *ch = &a->chan[c];
+            if (!(e->mask & channel_mask[c]))
+                continue;
+            ch->from = pose_component(&e->from, c);
+            ch->to = pose_component(&e->to, c);
+            ch->start = s;
+            ch->finish = s + ms_to_frames(a, e->duration_ms);
+            ch->active = 1;
+        }
+        a->motion_head = (uint8_t)((a->motion_head + 1) % MBC_ANIM_QUEUE_LEN);
+        a->motion_len--;
+    }
+}
+
+/* Global motion: each channel linear from `from` to `to`, exact at the end. */
+static void update_pose(mbc_anim *a, uint32_t now)
+{
+    uint32_t c;
+    for (c = 0; c < ANIM_CHANNELS; c++) {
+        anim_channel *ch = &a->chan[c];
+        mbc_q16_t v;
+        if (!ch->active)
+            continue;
+        if (now >= ch->finish) {
+            v = ch->to;
+            ch->active = 0;
+        } else {
+            int64_t span = (int64_t)ch->to - ch->from;
+            v = (mbc_q16_t)(ch->from + span * (int64_t)(now - ch->start) / (int64_t)(ch->finish - ch->start));
+        }
+        set_pose_component(&a->pose, c, v);
+    }
+}
+
+void mbc_anim_step(mbc_anim *a)
+{
+    uint32_t now = ++a->frame;
+    start_face_events(a, now);
+    update_extensions(a, now);
+    start_motion_events(a, now);
+    update_pose(a, now);
+}
+
+uint32_t mbc_anim_frame(const mbc_anim *a) { return a->frame; }
+
+mbc_q16_t mbc_anim_au_extension(const mbc_anim *a, uint32_t au)
+{
+    return au < a->au_count ? a->au[au].cur_q16 : 0;
+}
+
+void mbc_anim_pose(const mbc_anim *a, mbc_pose *pose) { *pose = a->pose; }
+
+int mbc_anim_at_rest(const mbc_anim *a)
+{
+    uint32_t i;
+    if (a->face_len || a->motion_len)
+        return 0;
+    for (i = 0; i < a->au_count; i++)
+        if (a->au[i].cur_q16 != a->au[i].stat_q16 || a->au[i].dst_q16 != a->au[i].stat_q16)
+            return 0;
+    return 1;
+}

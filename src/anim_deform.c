@@ -1,0 +1,144 @@
+/* Mesh deformation of the animation engine: AU displacements (eq 6.3-6.5)
+ * spread by the packer's eq 4.1 influence lists, the jaw rotation driven
+ * by AU26, and the vertex normals the renderer lights with. */
+#include "anim_internal.h"
+
+static int32_t shr_round(int64_t v, unsigned n)
+{
+    return mbc_sat32(mbc_shr_round64(v, n));
+}
+
+/* eq 6.3-6.5 with the rest mesh as the stationary pose: the effect vertex
+ * moves by D (E - E_stat) / 100; each influence entry takes weight / 1.0 of
+ * that move (eq 4.1 solved by the packer). */
+static void apply_aus(mbc_anim *a)
+{
+    mbc_q16_t *pos = anim_pos(a);
+    uint32_t i, k;
+    for (i = 0; i < a->au_count; i++) {
+        const anim_au *s = &a->au[i];
+        int64_t diff = (int64_t)s->cur_q16 - s->stat_q16;
+        int32_t d[3];
+        int c;
+        if (diff == 0 || (int32_t)i == a->jaw_au)
+            continue;
+        for (c = 0; c < 3; c++) {
+            int64_t n = (int64_t)s->rest_vec_q16[c] * diff;          /* Q32 percent */
+            d[c] = (int32_t)((n >= 0 ? n + 50 * 65536 : n - 50 * 65536) / (100 * 65536));
+        }
+        for (k = 0; k < s->influence_count; k++) {
+            uint16_t v, w;
+            mbc_model_au_influence(&a->model, s->influence_first + k, &v, &w);
+            for (c = 0; c < 3; c++)
+                pos[3u * v + (uint32_t)c] += shr_round((int64_t)d[c] * w, 15);
+        }
+    }
+}
+
+/* Rodrigues: v' = v cos t + (a x v) sin t + a (a . v)(1 - cos t), v taken
+ * from the pivot; a is a Q16.16 unit axis, sin/cos Q1.30. */
+static void rotate_about_axis(const mbc_jaw_info *j, mbc_angle_t t, mbc_q16_t p[3])
+{
+    int64_t c = mbc_cos_q30(t), s = mbc_sin_q30(t);
+    int64_t v[3], ax[3], cr[3], dot;
+    int k;
+    for (k = 0; k < 3; k++) {
+        v[k] = (int64_t)p[k] - j->pivot_q16[k];
+        ax[k] = j->axis_q16[k];
+    }
+    cr[0] = ax[1] * v[2] - ax[2] * v[1];                         /* Q32 */
+    cr[1] = ax[2] * v[0] - ax[0] * v[2];
+    cr[2] = ax[0] * v[1] - ax[1] * v[0];
+    dot = ax[0] * v[0] + ax[1] * v[1] + ax[2] * v[2];           /* Q32 */
+    for (k = 0; k < 3; k++) {
+        /* all terms in Q46 before the final shift: v Q16 * cos Q30, cross Q32 >> 16 * sin Q30 */
+        int64_t term = v[k] * c + mbc_shr_round64(cr[k], 16) * s +
+                       mbc_shr_round64(ax[k] * mbc_shr_round64(dot, 16), 16) * (((int64_t)1 << 30) - c);
+        p[k] = mbc_sat32(mbc_shr_round64(term, 30) + j->pivot_q16[k]);
+    }
+}
+
+/* The jaw AU's extension (percent above stationary) is the fraction of the
+ * maximum jaw angle; each jaw vertex rotates by its weight times that. */
+static void apply_jaw(mbc_anim *a)
+{
+    mbc_q16_t *pos = anim_pos(a);
+    const anim_au *s;
+    int64_t pct, angle;
+    uint32_t k;
+    if (a->jaw_au < 0)
+        return;
+    s = &a->au[a->jaw_au];
+    pct = (int64_t)s->cur_q16 - s->stat_q16;
+    if (pct == 0)
+        return;
+    /* degrees Q16 * percent Q16 / 100 -> Q32 degrees -> binary angle (65536 / 360) */
+    angle = (int64_t)a->jaw.max_angle_deg_q16 * pct / 100;                 /* degrees Q32 */
+    for (k = 0; k < a->jaw.vertex_count; k++) {
+        uint16_t v, w;
+        int64_t t;
+        mbc_model_jaw_vertex(&a->model, k, &v, &w);
+        t = (angle >> 15) * w;                                              /* degrees Q32 */
+        /* opening the jaw moves the chin down: a positive rotation about the axis */
+        rotate_about_axis(&a->jaw, (mbc_angle_t)mbc_shr_round64(t * 65536 / 360, 32), pos + 3u * v);
+    }
+}
+
+/* Vertex normal = normalised sum of the adjacent faces' cross products
+ * (area-weighted), to Q2.14. */
+static void compute_normals(mbc_anim *a)
+{
+    const mbc_q16_t *p = anim_pos(a);
+    int32_t *acc = anim_nacc(a);
+    int16_t *n = anim_norm(a);
+    uint32_t i, t, sh = a->normal_shift;
+    int c;
+    for (i = 0; i < 3 * a->vertex_count; i++)
+        acc[i] = 0;
+    for (t = 0; t < a->model.triangle_count; t++) {
+        uint16_t v[3];
+        int64_t e1[3], e2[3];
+        int32_t cr[3];
+        mbc_model_triangle(&a->model, t, v);
+        for (c = 0; c < 3; c++) {
+            e1[c] = (int64_t)p[3u * v[1] + (uint32_t)c] - p[3u * v[0] + (uint32_t)c];
+            e2[c] = (int64_t)p[3u * v[2] + (uint32_t)c] - p[3u * v[0] + (uint32_t)c];
+        }
+        cr[0] = mbc_sat32((e1[1] * e2[2] - e1[2] * e2[1]) >> sh);
+        cr[1] = mbc_sat32((e1[2] * e2[0] - e1[0] * e2[2]) >> sh);
+        cr[2] = mbc_sat32((e1[0] * e2[1] - e1[1] * e2[0]) >> sh);
+        for (i = 0; i < 3; i++)
+            for (c = 0; c < 3; c++)
+                acc[3u * v[i] + (uint32_t)c] = mbc_add_sat32(acc[3u * v[i] + (uint32_t)c], cr[c]);
+    }
+    for (i = 0; i < a->vertex_count; i++) {
+        int64_t x = acc[3 * i], y = acc[3 * i + 1], z = acc[3 * i + 2];
+        uint64_t len = mbc_isqrt64((uint64_t)(x * x + y * y + z * z));
+        for (c = 0; c < 3; c++)
+            n[3 * i + (uint32_t)c] = (int16_t)(len ? (acc[3 * i + (uint32_t)c] * (int64_t)16384 +
+                                               (acc[3 * i + (uint32_t)c] >= 0 ? (int64_t)(len / 2) : -(int64_t)(len / 2))) /
+                                               (int64_t)len : 0);
+    }
+}
+
+void mbc_anim_deform(mbc_anim *a)
+{
+    const mbc_q16_t *rest = anim_rest(a);
+    mbc_q16_t *pos = anim_pos(a);
+    uint32_t i;
+    for (i = 0; i < 3 * a->vertex_count; i++)
+        pos[i] = rest[i];
+    apply_aus(a);
+    apply_jaw(a);
+    compute_normals(a);
+}
+
+const mbc_q16_t *mbc_anim_positions(const mbc_anim *a)
+{
+    return anim_pos((mbc_anim *)a);
+}
+
+const int16_t *mbc_anim_normals_q14(const mbc_anim *a)
+{
+    return anim_norm((mbc_anim *)a);
+}

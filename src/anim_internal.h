@@ -1,0 +1,51 @@
+/* Private layout of the animation engine state (include/mbc/anim.h). One
+ * flat block: this header, then the per-vertex arrays. No pointers inside,
+ * so a memcpy of the block is an independent engine. */
+#ifndef MBC_ANIM_INTERNAL_H
+#define MBC_ANIM_INTERNAL_H
+
+#include "mbc/anim.h"
+
+/* Per vertex: rest xyz, deformed xyz, normal accumulator xyz (int32), normal xyz (int16). */
+#define ANIM_BYTES_PER_VERTEX (3 * 4 + 3 * 4 + 3 * 4 + 3 * 2)
+#define ANIM_CHANNELS 7           /* rot x, y, z, translate x, y, z, scale */
+
+typedef struct anim_au {
+    mbc_q16_t cur_q16, dst_q16;   /* extension, percent Q16.16 */
+    uint32_t finish;              /* frame at which cur reaches dst (eq 6.2) */
+    mbc_q16_t min_q16, max_q16, stat_q16;
+    mbc_q16_t rest_vec_q16[3];    /* D = V_effect - V_attach at rest (eq 6.3) */
+    uint32_t influence_first, influence_count;
+    uint16_t attach, effect;
+} anim_au;
+
+typedef struct anim_channel {
+    mbc_q16_t from, to;
+    uint32_t start, finish;
+    uint32_t active;
+} anim_channel;
+
+struct mbc_anim {
+    mbc_model model;
+    mbc_jaw_info jaw;
+    int32_t jaw_au;               /* -1: no jaw */
+    uint32_t fps, frame, vertex_count, au_count;
+    uint32_t rest_return_frames, face_busy_until, resting, normal_shift;
+    anim_au au[MBC_MODEL_MAX_AUS];
+    mbc_face_event face_q[MBC_ANIM_QUEUE_LEN];
+    mbc_motion_event motion_q[MBC_ANIM_QUEUE_LEN];
+    uint8_t face_head, face_len, motion_head, motion_len;
+    anim_channel chan[ANIM_CHANNELS];
+    mbc_pose pose;
+    int32_t vertex_data[1];       /* start of the per-vertex arrays */
+};
+
+static inline mbc_q16_t *anim_rest(mbc_anim *a) { return a->vertex_data; }
+static inline mbc_q16_t *anim_pos(mbc_anim *a) { return a->vertex_data + 3 * a->vertex_count; }
+static inline int32_t *anim_nacc(mbc_anim *a) { return a->vertex_data + 6 * a->vertex_count; }
+static inline int16_t *anim_norm(mbc_anim *a)
+{
+    return (int16_t *)(void *)(a->vertex_data + 9 * a->vertex_count);
+}
+
+#endif
