@@ -127,6 +127,15 @@ test-c-clang:
 test-py: $(VENV)/.stamp
 	cd tools && ../$(VPY) -m pytest -q tests
 
+# ---- Benchmarks (figures, not tests): make bench -> build/bench.json ------
+BENCH_SRC := $(sort $(wildcard tests/bench/bench_*.c))
+BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
+$(BUILD)/bench/%: tests/bench/%.c $(LIB) $(TEST_SUPPORT_OBJ)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -Itests -Isrc -o $@ $< $(TEST_SUPPORT_OBJ) $(LIB) -lm $(LDFLAGS)
+bench: deps models $(BENCH_BIN)
+	$(TEST_ENV) $(PYTHON) scripts/bench.py --build $(BUILD)
+
 # ---- Install ---------------------------------------------------------------
 install: $(LIB)
 	install -d $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/mbc $(DESTDIR)$(PREFIX)/lib/pkgconfig

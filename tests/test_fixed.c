@@ -1,0 +1,703 @@
+/* Tests of include/mbc/fixed.h against exact integer references (__int128)
+ * and libm in double: every documented error bound is asserted on the
+ * measured maximum error, which is printed (docs/fixed-point.md quotes it).
+ * 16-bit angle inputs are swept exhaustively; 32-bit inputs densely near 0,
+ * at edges and at random (fixed seed, so runs are reproducible). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <math.h>
+#include <cmocka.h>
+
+#include "mbc/fixed.h"
+
+__extension__ typedef __int128 i128;
+__extension__ typedef unsigned __int128 u128;
+
+/* ---- Documented bounds (include/mbc/fixed.h), in LSB of the result ---- */
+#define BOUND_MUL 0.5
+#define BOUND_DIV 0.5
+#define BOUND_SQRT 0.5
+#define BOUND_RSQRT 0.5
+#define BOUND_SIN_Q30 1.0
+#define BOUND_SIN_Q14 (0.5 + 1.0 / 65536.0)
+#define BOUND_ATAN2 0.52           /* angle units */
+#define BOUND_DEG_TO_ANGLE 0.5
+#define BOUND_RAD_TO_ANGLE 0.53
+#define BOUND_ANGLE_TO_RAD 0.51
+/* Derived: sin^2 + cos^2 - 1, in LSB of the format (2 (|s| + |c|) e + 2 e^2). */
+#define BOUND_PYTH_Q30 2.9
+#define BOUND_PYTH_Q14 1.42
+
+#define TEST_PI 3.14159265358979323846264338327950
+#define TWO_PI (2.0 * TEST_PI)
+
+static const int32_t edges[] = {
+    0, 1, -1, 2, -2, 3, -3, 255, -255, 32767, -32767, 32768, -32768, 65535, -65535,
+    65536, -65536, 65537, -65537, 0x7FFFFF, -0x7FFFFF, 0x1000000, -0x1000000,
+    0x3FFFFFFF, -0x3FFFFFFF, 0x40000000, -0x40000000, INT32_MAX - 1, INT32_MIN + 1,
+    INT32_MAX, INT32_MIN
+};
+#define N_EDGES ((int)(sizeof edges / sizeof edges[0]))
+
+/* xorshift64*: deterministic samples. */
+static uint64_t rng_state = UINT64_C(0x9E3779B97F4A7C15);
+static uint64_t rng64(void)
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return rng_state * UINT64_C(2685821657736338717);
+}
+/* Random int32 with a random magnitude (2^0 .. 2^31), so small values are sampled too. */
+static int32_t rnd32(void)
+{
+    uint64_t r = rng64();
+    int32_t v = (int32_t)(uint32_t)(r >> 32);
+    return v >> (r & 31u);
+}
+
+static void report(const char *what, double measured, double bound)
+{
+    printf("    %-34s max error %.6f (bound %.6f)\n", what, measured, bound);
+    fflush(stdout);
+}
+
+static int32_t sat_i128(i128 v)
+{
+    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+}
+/* floor(v / 2^n) for any sign (independent of the shift assumption). */
+static i128 floor_div_pow2(i128 v, unsigned n)
+{
+    i128 d = (i128)1 << n, q = v / d;
+    if (v % d != 0 && v < 0) q -= 1;
+    return q;
+}
+/* num / den rounded half away from zero, den != 0. */
+static i128 div_round_away(i128 num, i128 den)
+{
+    i128 q = num / den, rem = num - q * den;
+    i128 arem = rem < 0 ? -rem : rem, aden = den < 0 ? -den : den;
+    if (2 * arem >= aden) q += ((num < 0) != (den < 0)) ? -1 : 1;
+    return q;
+}
+/* d wrapped into [-32768, 32768) (angle-unit differences). */
+static double wrap_units(double d)
+{
+    d = fmod(d, 65536.0);
+    if (d >= 32768.0) d -= 65536.0;
+    if (d < -32768.0) d += 65536.0;
+    return d;
+}
+
+/* ---- Constants and macros ---------------------------------------------- */
+static const int32_t static_consts[] = {
+    MBC_Q16_FRAC(1, 3), MBC_Q16_FRAC(-1, 3), MBC_Q16_FRAC(1, 2), MBC_Q16_FRAC(-1, 2),
+    MBC_Q16_FRAC(1, 131072), MBC_Q16_FRAC(-1, 131072), MBC_Q16_FRAC(1, 131073),
+    MBC_Q14_FRAC(7071, 10000), MBC_Q30_FRAC(-1, 1), MBC_Q16(-3), MBC_Q14(1),
+    MBC_ANGLE_DEG(90, 1), MBC_ANGLE_DEG(-10, 1), MBC_ANGLE_DEG(1, 2), MBC_ANGLE_DEG(-180, 1),
+    MBC_ANGLE_DEG(360, 1)
+};
+
+static void test_constants(void **state)
+{
+    static const int32_t expect[] = {
+        21845, -21845, 32768, -32768, 1, -1, 0, 11585, -1073741824, -196608, 16384,
+        16384, -1820, 91, -32768, 65536
+    };
+    int num, den;
+    (void)state;
+    assert_int_equal(sizeof static_consts, sizeof expect);
+    for (size_t i = 0; i < sizeof expect / sizeof expect[0]; i++)
+        assert_int_equal(static_consts[i], expect[i]);
+    assert_int_equal(MBC_Q16_ONE, 65536);
+    assert_int_equal(MBC_Q14_ONE, 16384);
+    assert_int_equal(MBC_Q30_ONE, 1073741824);
+    assert_int_equal(MBC_Q16_PI, (int32_t)lround(TEST_PI * 65536.0));
+    assert_int_equal(MBC_Q16_TWO_PI, (int32_t)lround(TWO_PI * 65536.0));
+    /* The macros against an independent rounding, at run time. */
+    for (num = -3000; num <= 3000; num++)
+        for (den = 1; den <= 40; den++) {
+            assert_int_equal(MBC_Q16_FRAC(num, den), (int32_t)div_round_away((i128)num * 65536, den));
+            assert_int_equal(MBC_ANGLE_DEG(num, den), (int32_t)div_round_away((i128)num * 65536, (i128)den * 360));
+        }
+}
+
+/* ---- Saturation, shifts, conversions ----------------------------------- */
+static void test_saturation(void **state)
+{
+    int i, j;
+    (void)state;
+    assert_int_equal(mbc_sat32(INT64_MAX), INT32_MAX);
+    assert_int_equal(mbc_sat32(INT64_MIN), INT32_MIN);
+    assert_int_equal(mbc_sat32((int64_t)INT32_MAX + 1), INT32_MAX);
+    assert_int_equal(mbc_sat32((int64_t)INT32_MIN - 1), INT32_MIN);
+    assert_int_equal(mbc_sat32(INT32_MAX), INT32_MAX);
+    assert_int_equal(mbc_sat32(INT32_MIN), INT32_MIN);
+    assert_int_equal(mbc_sat32(-5), -5);
+    assert_int_equal(mbc_sat16(32767), 32767);
+    assert_int_equal(mbc_sat16(32768), 32767);
+    assert_int_equal(mbc_sat16(-32768), -32768);
+    assert_int_equal(mbc_sat16(-32769), -32768);
+    assert_int_equal(mbc_sat16(INT32_MIN), -32768);
+    assert_int_equal(mbc_sat16(INT32_MAX), 32767);
+    assert_int_equal(mbc_sat16(-7), -7);
+    assert_int_equal(mbc_clamp32(5, -2, 3), 3);
+    assert_int_equal(mbc_clamp32(-5, -2, 3), -2);
+    assert_int_equal(mbc_clamp32(1, -2, 3), 1);
+    assert_int_equal(mbc_neg_sat32(INT32_MIN), INT32_MAX);
+    assert_int_equal(mbc_neg_sat32(INT32_MAX), -INT32_MAX);
+    assert_int_equal(mbc_abs_sat32(INT32_MIN), INT32_MAX);
+    assert_int_equal(mbc_abs_sat32(-3), 3);
+    assert_true(mbc_uabs32(INT32_MIN) == 0x80000000u);
+    for (i = 0; i < N_EDGES; i++)
+        for (j = 0; j < N_EDGES; j++) {
+            int64_t a = edges[i], b = edges[j];
+            assert_int_equal(mbc_add_sat32(edges[i], edges[j]), sat_i128((i128)a + b));
+            assert_int_equal(mbc_sub_sat32(edges[i], edges[j]), sat_i128((i128)a - b));
+        }
+}
+
+static void test_shifts(void **state)
+{
+    int i, k;
+    unsigned n;
+    (void)state;
+    for (k = 0; k < 50000 + N_EDGES; k++) {
+        int32_t v = k < N_EDGES ? edges[k] : rnd32();
+        int64_t w = k < N_EDGES ? (int64_t)edges[k] * 0x7FFFFFFF : (int64_t)rng64() >> (rng64() & 63u);
+        for (n = 0; n <= 33; n++) {
+            unsigned nc = n > 31 ? 31 : n;
+            int32_t expect = n == 0 ? v : (int32_t)floor_div_pow2((i128)v + ((i128)1 << (nc - 1)), nc);
+            assert_int_equal(mbc_shr_round32(v, n), expect);
+            assert_int_equal(mbc_shl_sat32(v, n), sat_i128((i128)v * ((i128)1 << (n > 32 ? 32 : n))));
+        }
+        for (n = 0; n <= 64; n++) {
+            unsigned nc = n > 63 ? 63 : n;
+            i128 expect = n == 0 ? w : floor_div_pow2((i128)w + ((i128)1 << (nc - 1)), nc);
+            assert_true(mbc_shr_round64(w, n) == (int64_t)expect);
+        }
+    }
+    /* Format conversions. */
+    for (i = 0; i < N_EDGES; i++) {
+        int32_t v = edges[i];
+        assert_int_equal(mbc_q16_from_int(v), sat_i128((i128)v * 65536));
+        assert_int_equal(mbc_q16_floor(v), (int32_t)floor_div_pow2(v, 16));
+        assert_int_equal(mbc_q16_round(v), (int32_t)floor_div_pow2((i128)v + 32768, 16));
+        assert_int_equal(mbc_q14_to_q16(v), sat_i128((i128)v * 4));
+        assert_int_equal(mbc_q16_to_q14(v), (int32_t)floor_div_pow2((i128)v + 2, 2));
+        assert_int_equal(mbc_q30_to_q16(v), (int32_t)floor_div_pow2((i128)v + 8192, 14));
+        assert_int_equal(mbc_q30_to_q14(v), (int32_t)floor_div_pow2((i128)v + 32768, 16));
+        assert_int_equal(mbc_q14_to_q30(v), sat_i128((i128)v * 65536));
+    }
+    assert_int_equal(mbc_q16_round(-32768), 0);  /* -0.5 rounds half up */
+    assert_int_equal(mbc_q16_round(32768), 1);
+    assert_int_equal(mbc_q16_floor(-1), -1);
+}
+
+/* ---- Multiplication ---------------------------------------------------- */
+static void check_mul(int32_t a, int32_t b, unsigned n, double *maxerr)
+{
+    i128 p = (i128)a * b;
+    int32_t expect = sat_i128(floor_div_pow2(p + ((i128)1 << (n - 1)), n));
+    int32_t r = mbc_mul_qn(a, b, n);
+    assert_int_equal(r, expect);
+    if (r != INT32_MAX && r != INT32_MIN) {
+        double err = fabs((double)((i128)r * ((i128)1 << n) - p) / ldexp(1.0, (int)n));
+        if (err > *maxerr) *maxerr = err;
+    }
+}
+
+static void test_mul(void **state)
+{
+    double e16 = 0, e14 = 0, e30 = 0, en = 0;
+    int i, j, k;
+    (void)state;
+    for (i = 0; i < N_EDGES; i++)
+        for (j = 0; j < N_EDGES; j++) {
+            check_mul(edges[i], edges[j], 16, &e16);
+            check_mul(edges[i], edges[j], 14, &e14);
+            check_mul(edges[i], edges[j], 30, &e30);
+            assert_int_equal(mbc_q16_mul(edges[i], edges[j]), mbc_mul_qn(edges[i], edges[j], 16));
+        }
+    for (k = 0; k < 400000; k++) {
+        int32_t a = rnd32(), b = rnd32();
+        check_mul(a, b, 16, &e16);
+        check_mul(a, b, 14, &e14);
+        check_mul(a, b, 30, &e30);
+        check_mul(a, b, 1 + (unsigned)(rng64() % 62u), &en);
+        assert_int_equal(mbc_q16_mul(a, b), mbc_mul_qn(a, b, 16));
+        assert_int_equal(mbc_q14_mul(a, b), mbc_mul_qn(a, b, 14));
+        assert_int_equal(mbc_q30_mul(a, b), mbc_mul_qn(a, b, 30));
+        assert_int_equal(mbc_q16_mul_q14(a, b), mbc_mul_qn(a, b, 14));
+        assert_int_equal(mbc_q16_mul_q30(a, b), mbc_mul_qn(a, b, 30));
+    }
+    assert_int_equal(mbc_mul_qn(5, 7, 0), 35);
+    assert_true(mbc_mul64(INT32_MIN, INT32_MIN) == (int64_t)1 << 62);
+    assert_int_equal(mbc_q16_mul(MBC_Q16_MAX, MBC_Q16(2)), INT32_MAX);
+    assert_int_equal(mbc_q16_mul(MBC_Q16_MIN, MBC_Q16(2)), INT32_MIN);
+    assert_int_equal(mbc_q16_mul(MBC_Q16_MIN, MBC_Q16_MIN), INT32_MAX);
+    assert_int_equal(mbc_q16_mul(MBC_Q16(3), MBC_Q16_FRAC(-1, 2)), MBC_Q16_FRAC(-3, 2));
+    report("mbc_q16_mul (LSB)", e16, BOUND_MUL);
+    report("mbc_q14_mul (LSB)", e14, BOUND_MUL);
+    report("mbc_q30_mul (LSB)", e30, BOUND_MUL);
+    report("mbc_mul_qn, n = 1..62 (LSB)", en, BOUND_MUL);
+    assert_true(e16 <= BOUND_MUL && e14 <= BOUND_MUL && e30 <= BOUND_MUL && en <= BOUND_MUL);
+}
+
+/* ---- Division ---------------------------------------------------------- */
+static void check_div(int32_t a, int32_t b, unsigned n, double *maxerr)
+{
+    int32_t r = mbc_div_qn(a, b, n);
+    if (b == 0) {
+        assert_int_equal(r, a > 0 ? INT32_MAX : a < 0 ? INT32_MIN : 0);
+        return;
+    }
+    {
+        i128 num = (i128)a * ((i128)1 << n);
+        int32_t expect = sat_i128(div_round_away(num, b));
+        assert_int_equal(r, expect);
+        if (r != INT32_MAX && r != INT32_MIN) {
+            double err = fabs((double)((i128)r * b - num) / (double)b);
+            if (err > *maxerr) *maxerr = err;
+        }
+    }
+}
+
+static void test_div(void **state)
+{
+    double e16 = 0, en = 0, er = 0;
+    int i, j, k;
+    (void)state;
+    for (i = 0; i < N_EDGES; i++)
+        for (j = 0; j < N_EDGES; j++) {
+            check_div(edges[i], edges[j], 16, &e16);
+            check_div(edges[i], edges[j], 0, &en);
+            check_div(edges[i], edges[j], 31, &en);
+        }
+    for (k = 0; k < 400000; k++) {
+        int32_t a = rnd32(), b = rnd32();
+        check_div(a, b, 16, &e16);
+        check_div(a, b, (unsigned)(rng64() % 32u), &en);
+        assert_int_equal(mbc_q16_div(a, b), mbc_div_qn(a, b, 16));
+    }
+    assert_int_equal(mbc_div_qn(5, 3, 40), mbc_div_qn(5, 3, 31)); /* n clamped */
+    /* Reciprocal: dense near 0 (where it saturates), random elsewhere. */
+    for (k = -(1 << 18); k <= (1 << 18); k++) check_div(65536, k, 16, &er);
+    for (k = 0; k < 200000; k++) check_div(65536, rnd32(), 16, &er);
+    for (k = -(1 << 18); k <= (1 << 18); k += 7) assert_int_equal(mbc_q16_recip(k), mbc_div_qn(65536, k, 16));
+    assert_int_equal(mbc_q16_recip(0), INT32_MAX);
+    assert_int_equal(mbc_q16_recip(1), INT32_MAX);
+    assert_int_equal(mbc_q16_recip(-1), INT32_MIN);
+    assert_int_equal(mbc_q16_recip(2), INT32_MAX);
+    assert_int_equal(mbc_q16_recip(-2), INT32_MIN); /* exactly -2^31, not saturated */
+    assert_int_equal(mbc_q16_recip(3), 1431655765);
+    assert_int_equal(mbc_q16_recip(MBC_Q16(2)), MBC_Q16_HALF);
+    assert_int_equal(mbc_q16_div(0, 0), 0);
+    assert_int_equal(mbc_q16_div(MBC_Q16(-1), 0), INT32_MIN);
+    assert_int_equal(mbc_q16_div(MBC_Q16(3), MBC_Q16(-2)), MBC_Q16_FRAC(-3, 2));
+    assert_int_equal(mbc_q16_div(1, 131072 * 2), 0);        /* 2^-18: rounds to 0 */
+    assert_int_equal(mbc_q16_div(1, 131072), 1);            /* 2^-17 = half: away */
+    assert_int_equal(mbc_q16_div(-1, 131072), -1);
+    report("mbc_q16_div (LSB)", e16, BOUND_DIV);
+    report("mbc_div_qn, n = 0..31 (LSB)", en, BOUND_DIV);
+    report("mbc_q16_recip (LSB)", er, BOUND_DIV);
+    assert_true(e16 <= BOUND_DIV && en <= BOUND_DIV && er <= BOUND_DIV);
+}
+
+/* ---- Square roots ------------------------------------------------------ */
+static void check_isqrt32(uint32_t n)
+{
+    uint64_t r = mbc_isqrt32(n);
+    assert_true(r * r <= n && (r + 1) * (r + 1) > n);
+}
+static void check_isqrt64(uint64_t n)
+{
+    u128 r = mbc_isqrt64(n);
+    assert_true(r * r <= n && (r + 1) * (r + 1) > n);
+}
+
+static void test_isqrt(void **state)
+{
+    uint32_t n, k;
+    int i;
+    (void)state;
+    for (n = 0; n < (1u << 20); n++) check_isqrt32(n);
+    for (k = 1; k <= 65535; k++) { /* every step of the floor: k^2 - 1, k^2, (k+1)^2 - 1 */
+        check_isqrt32(k * k - 1);
+        check_isqrt32(k * k);
+        check_isqrt32(k * k + 2 * k);
+    }
+    check_isqrt32(UINT32_MAX);
+    assert_int_equal(mbc_isqrt32(UINT32_MAX), 65535);
+    for (i = 0; i < 300000; i++) {
+        uint64_t v = rng64() >> (rng64() & 63u);
+        uint64_t r = rng64() >> 32; /* a random root in [0, 2^32) */
+        check_isqrt32((uint32_t)v);
+        check_isqrt64(v);
+        check_isqrt64(r * r);
+        if (r > 0) check_isqrt64(r * r - 1);
+        check_isqrt64(r * r + 2 * r); /* (r + 1)^2 - 1, < 2^64 */
+    }
+    check_isqrt64(UINT64_MAX);
+    assert_true(mbc_isqrt64(UINT64_MAX) == UINT32_MAX);
+    assert_true(mbc_isqrt64(0) == 0);
+    for (n = 0; n < 64; n++) {
+        check_isqrt64((uint64_t)1 << n);
+        check_isqrt64(((uint64_t)1 << n) - 1);
+        check_isqrt64(((uint64_t)1 << n) + 1);
+    }
+}
+
+/* round-half-up square root: (2r - 1)^2 <= 4x < (2r + 1)^2 for x = num / den */
+static void check_sqrt(int32_t a, double *maxerr)
+{
+    int32_t r = mbc_q16_sqrt(a);
+    if (a <= 0) {
+        assert_int_equal(r, 0);
+        return;
+    }
+    {
+        u128 x4 = (u128)(uint32_t)a << 18; /* 4 a 2^16 */
+        u128 lo = (u128)(2 * (uint64_t)r - 1) * (2 * (uint64_t)r - 1);
+        u128 hi = (u128)(2 * (uint64_t)r + 1) * (2 * (uint64_t)r + 1);
+        double err = fabs((double)r - sqrt((double)a * 65536.0));
+        assert_true(r >= 1 && lo <= x4 && x4 < hi);
+        if (err > *maxerr) *maxerr = err;
+    }
+}
+
+static void check_rsqrt(int32_t a, double *maxerr)
+{
+    int32_t r = mbc_q16_rsqrt(a);
+    if (a <= 0) {
+        assert_int_equal(r, INT32_MAX);
+        return;
+    }
+    {
+        /* (2r - 1)^2 a <= 2^50 < (2r + 1)^2 a */
+        u128 lo = (u128)(2 * (uint64_t)r - 1) * (2 * (uint64_t)r - 1) * (uint32_t)a;
+        u128 hi = (u128)(2 * (uint64_t)r + 1) * (2 * (uint64_t)r + 1) * (uint32_t)a;
+        u128 x = (u128)1 << 50;
+        double err = fabs((double)r - 16777216.0 / sqrt((double)a));
+        assert_true(r >= 1 && lo <= x && x < hi);
+        if (err > *maxerr) *maxerr = err;
+    }
+}
+
+static void test_sqrt(void **state)
+{
+    double es = 0, er = 0;
+    int32_t a;
+    int i;
+    (void)state;
+    for (a = -1000; a < (1 << 21); a++) check_sqrt(a, &es);
+    for (a = 1; a < (1 << 20); a++) check_rsqrt(a, &er);
+    for (i = 0; i < N_EDGES; i++) {
+        check_sqrt(edges[i], &es);
+        check_rsqrt(edges[i], &er);
+    }
+    for (i = 0; i < 500000; i++) {
+        int32_t v = rnd32();
+        check_sqrt(v, &es);
+        check_rsqrt(v, &er);
+    }
+    for (i = 1; i < 46341; i += 3) { /* perfect squares of Q16 values and neighbours */
+        check_sqrt(i * i, &es);
+        check_sqrt(i * i - 1, &es);
+        check_rsqrt(i * i, &er);
+        check_rsqrt(i * i + 1, &er);
+    }
+    assert_int_equal(mbc_q16_sqrt(MBC_Q16(4)), MBC_Q16(2));
+    assert_int_equal(mbc_q16_sqrt(MBC_Q16_FRAC(1, 4)), MBC_Q16_HALF);
+    assert_int_equal(mbc_q16_sqrt(INT32_MAX), 11863283);
+    assert_int_equal(mbc_q16_sqrt(INT32_MIN), 0);
+    assert_int_equal(mbc_q16_rsqrt(MBC_Q16(4)), MBC_Q16_HALF);
+    assert_int_equal(mbc_q16_rsqrt(1), 1 << 24);
+    assert_int_equal(mbc_q16_rsqrt(0), INT32_MAX);
+    assert_int_equal(mbc_q16_rsqrt(INT32_MIN), INT32_MAX);
+    report("mbc_q16_sqrt (LSB)", es, BOUND_SQRT);
+    report("mbc_q16_rsqrt (LSB)", er, BOUND_RSQRT);
+    assert_true(es <= BOUND_SQRT && er <= BOUND_RSQRT);
+}
+
+/* ---- sin / cos --------------------------------------------------------- */
+static void test_sin_cos(void **state)
+{
+    double es30 = 0, ec30 = 0, es14 = 0, ec14 = 0, enode = 0, ep30 = 0, ep14 = 0;
+    int32_t a;
+    (void)state;
+    for (a = 0; a < 65536; a++) {
+        double x = (double)a * (TWO_PI / 65536.0);
+        double s = sin(x), c = cos(x);
+        int32_t s30 = mbc_sin_q30(a), c30 = mbc_cos_q30(a), s14 = mbc_sin(a), c14 = mbc_cos(a);
+        double e;
+        e = fabs((double)s30 - s * 1073741824.0); if (e > es30) es30 = e;
+        e = fabs((double)c30 - c * 1073741824.0); if (e > ec30) ec30 = e;
+        e = fabs((double)s14 - s * 16384.0); if (e > es14) es14 = e;
+        e = fabs((double)c14 - c * 16384.0); if (e > ec14) ec14 = e;
+        if ((a & 63) == 0) { /* table nodes: the entry itself, rounded */
+            e = fabs((double)s30 - s * 1073741824.0); if (e > enode) enode = e;
+        }
+        e = fabs((double)((int64_t)s30 * s30 + (int64_t)c30 * c30 - ((int64_t)1 << 60)) / 1073741824.0);
+        if (e > ep30) ep30 = e;
+        e = fabs((double)(s14 * s14 + c14 * c14 - (1 << 28)) / 16384.0);
+        if (e > ep14) ep14 = e;
+        /* Exact identities. */
+        assert_int_equal(mbc_sin_q30(-a), -s30);
+        assert_int_equal(mbc_sin(-a), -s14);
+        assert_int_equal(mbc_cos_q30(-a), c30);
+        assert_int_equal(mbc_cos(-a), c14);
+        assert_int_equal(mbc_sin_q30(a + 32768), -s30);
+        assert_int_equal(mbc_sin(a + 32768), -s14);
+        assert_int_equal(mbc_sin_q30(32768 - a), s30);
+        assert_int_equal(mbc_sin(32768 - a), s14);
+        assert_int_equal(mbc_sin_q30(a + 16384), c30);
+        assert_int_equal(mbc_sin(a + 16384), c14);
+        assert_int_equal(mbc_sin(a), mbc_q30_to_q14(s30 < 0 ? -s30 : s30) * (s30 < 0 ? -1 : 1));
+        /* Only the low 16 bits matter. */
+        assert_int_equal(mbc_sin_q30(a + 65536 * 1000), s30);
+        assert_int_equal(mbc_sin_q30(a - 65536 * 1000), s30);
+        assert_int_equal(mbc_cos(a - 65536 * 32767), c14);
+        assert_true(s30 <= (1 << 30) && s30 >= -(1 << 30) && s14 <= 16384 && s14 >= -16384);
+    }
+    for (a = -16384; a < 16384; a++) { /* monotone on [-pi/2, pi/2] */
+        assert_true(mbc_sin_q30(a) <= mbc_sin_q30(a + 1));
+        assert_true(mbc_sin(a) <= mbc_sin(a + 1));
+    }
+    assert_int_equal(mbc_sin_q30(0), 0);
+    assert_int_equal(mbc_sin_q30(16384), 1 << 30);
+    assert_int_equal(mbc_sin_q30(-16384), -(1 << 30));
+    assert_int_equal(mbc_cos_q30(0), 1 << 30);
+    assert_int_equal(mbc_cos_q30(32768), -(1 << 30));
+    assert_int_equal(mbc_sin(16384), 16384);
+    assert_int_equal(mbc_cos(0), 16384);
+    assert_int_equal(mbc_sin(8192), 11585);
+    assert_int_equal(mbc_sin_q30(INT32_MAX), mbc_sin_q30(-1));
+    assert_int_equal(mbc_sin_q30(INT32_MIN), 0);
+    assert_int_equal(mbc_cos(INT32_MIN), 16384);
+    assert_int_equal(mbc_sin(mbc_deg_to_angle(MBC_Q16(30))), 8192);
+    report("mbc_sin_q30 (LSB 2^-30)", es30, BOUND_SIN_Q30);
+    report("mbc_cos_q30 (LSB 2^-30)", ec30, BOUND_SIN_Q30);
+    report("mbc_sin_q30 at table nodes", enode, 0.5);
+    report("mbc_sin (LSB 2^-14)", es14, BOUND_SIN_Q14);
+    report("mbc_cos (LSB 2^-14)", ec14, BOUND_SIN_Q14);
+    report("sin^2 + cos^2 - 1, Q30 (LSB)", ep30, BOUND_PYTH_Q30);
+    report("sin^2 + cos^2 - 1, Q14 (LSB)", ep14, BOUND_PYTH_Q14);
+    assert_true(es30 <= BOUND_SIN_Q30 && ec30 <= BOUND_SIN_Q30);
+    assert_true(enode <= 0.5);
+    assert_true(es14 <= BOUND_SIN_Q14 && ec14 <= BOUND_SIN_Q14);
+    assert_true(ep30 <= BOUND_PYTH_Q30 && ep14 <= BOUND_PYTH_Q14);
+}
+
+/* ---- atan2 ------------------------------------------------------------- */
+static void check_atan2(int32_t y, int32_t x, double *maxerr)
+{
+    int32_t r = mbc_atan2(y, x);
+    assert_true(r >= -32768 && r <= 32767);
+    if (x == 0 && y == 0) {
+        assert_int_equal(r, 0);
+        return;
+    }
+    {
+        double e = fabs(wrap_units((double)r - atan2((double)y, (double)x) * (32768.0 / TEST_PI)));
+        if (e > *maxerr) *maxerr = e;
+    }
+    /* Exact identities, mod one turn. */
+    if (y != INT32_MIN) assert_int_equal(mbc_angle_wrap(mbc_atan2(-y, x)), mbc_angle_wrap(-r));
+    if (x != INT32_MIN) assert_int_equal(mbc_atan2(y, -x), mbc_angle_wrap(32768 - r));
+    assert_int_equal(mbc_atan2(x, y), mbc_angle_wrap(16384 - r));
+}
+
+static void test_atan2(void **state)
+{
+    static const double radii[] = { 1000.0, 65536.0, 1e6, 16777216.0, 1073741824.0, 2147483647.0 };
+    double e = 0;
+    int32_t a, x, y;
+    size_t k;
+    int i, j;
+    (void)state;
+    for (k = 0; k < sizeof radii / sizeof radii[0]; k++)
+        for (a = 0; a < 65536; a++) {
+            double t = (double)a * (TWO_PI / 65536.0);
+            double xr = floor(radii[k] * cos(t) + 0.5), yr = floor(radii[k] * sin(t) + 0.5);
+            x = xr > INT32_MAX ? INT32_MAX : (int32_t)xr;
+            y = yr > INT32_MAX ? INT32_MAX : (int32_t)yr;
+            check_atan2(y, x, &e);
+        }
+    for (y = -64; y <= 64; y++)
+        for (x = -64; x <= 64; x++) check_atan2(y, x, &e);
+    for (i = 0; i < N_EDGES; i++)
+        for (j = 0; j < N_EDGES; j++) check_atan2(edges[i], edges[j], &e);
+    for (i = 0; i < 500000; i++) check_atan2(rnd32(), rnd32(), &e);
+    /* Round trip through sin/cos: exact in both formats (exhaustive). */
+    for (a = -32768; a < 32768; a++) {
+        assert_int_equal(mbc_atan2(mbc_sin_q30(a), mbc_cos_q30(a)), a);
+        assert_int_equal(mbc_atan2(mbc_sin(a), mbc_cos(a)), a);
+    }
+    assert_int_equal(mbc_atan2(0, 0), 0);
+    assert_int_equal(mbc_atan2(0, 5), 0);
+    assert_int_equal(mbc_atan2(0, -5), -32768);
+    assert_int_equal(mbc_atan2(5, 0), 16384);
+    assert_int_equal(mbc_atan2(-5, 0), -16384);
+    assert_int_equal(mbc_atan2(7, 7), 8192);
+    assert_int_equal(mbc_atan2(-7, -7), -24576);
+    assert_int_equal(mbc_atan2(INT32_MIN, INT32_MIN), -24576);
+    assert_int_equal(mbc_atan2(INT32_MAX, INT32_MIN), 24576);
+    assert_int_equal(mbc_atan2(0, INT32_MIN), -32768);
+    report("mbc_atan2 (angle units)", e, BOUND_ATAN2);
+    assert_true(e <= BOUND_ATAN2);
+}
+
+/* ---- Angle unit conversions -------------------------------------------- */
+static void check_deg(int32_t deg, double *maxerr)
+{
+    int32_t r = mbc_deg_to_angle(deg);
+    double err = fabs((double)r - (double)deg / 360.0);
+    assert_int_equal(r, (int32_t)div_round_away(deg, 360));
+    if (err > *maxerr) *maxerr = err;
+}
+static void check_rad(int32_t rad, double *maxerr)
+{
+    int32_t r = mbc_rad_to_angle(rad);
+    double err = fabs((double)r - (double)rad / TWO_PI);
+    if (err > *maxerr) *maxerr = err;
+    if (rad != INT32_MIN) assert_int_equal(mbc_rad_to_angle(-rad), -r);
+}
+static void check_a2r(int32_t a, double *maxerr)
+{
+    int32_t r = mbc_angle_to_rad(a);
+    double exact = (double)a * TWO_PI;
+    if (exact >= 2147483647.5) {
+        assert_int_equal(r, INT32_MAX);
+    } else if (exact <= -2147483648.5) {
+        assert_int_equal(r, INT32_MIN);
+    } else {
+        double err = fabs((double)r - exact);
+        if (err > *maxerr) *maxerr = err;
+    }
+}
+
+static void test_angle_conv(void **state)
+{
+    double ed = 0, er = 0, ea = 0;
+    int32_t v;
+    int i;
+    (void)state;
+    for (v = -(1 << 20); v <= (1 << 20); v++) {
+        check_deg(v, &ed);
+        check_rad(v, &er);
+        check_a2r(v, &ea);
+        assert_int_equal(mbc_deg_to_angle(mbc_angle_to_deg(v)), v); /* exact round trip */
+    }
+    for (i = 0; i < N_EDGES; i++) {
+        check_deg(edges[i], &ed);
+        check_rad(edges[i], &er);
+        check_a2r(edges[i], &ea);
+        assert_int_equal(mbc_angle_to_deg(edges[i]), sat_i128((i128)edges[i] * 360));
+    }
+    for (i = 0; i < 1000000; i++) {
+        int32_t r = rnd32();
+        check_deg(r, &ed);
+        check_rad(r, &er);
+        check_a2r(r, &ea);
+        check_a2r(r >> 2, &ea); /* more samples below the saturation threshold */
+        assert_int_equal(mbc_angle_to_deg(r), sat_i128((i128)r * 360));
+    }
+    for (v = 341782637 - 1000; v <= 341782637 + 1000; v++) { /* saturation threshold */
+        check_a2r(v, &ea);
+        check_a2r(-v, &ea);
+    }
+    assert_int_equal(mbc_angle_to_rad(341782637), 2147483643);
+    assert_int_equal(mbc_angle_to_rad(341782638), INT32_MAX);
+    assert_int_equal(mbc_angle_to_rad(-341782638), INT32_MIN);
+    assert_int_equal(mbc_deg_to_angle(MBC_Q16(90)), 16384);
+    assert_int_equal(mbc_deg_to_angle(MBC_Q16(-180)), -32768);
+    assert_int_equal(mbc_deg_to_angle(MBC_Q16(-10)), MBC_ANGLE_DEG(-10, 1));
+    assert_int_equal(mbc_deg_to_angle(INT32_MIN), -5965232);
+    assert_int_equal(mbc_angle_to_deg(16384), MBC_Q16(90));
+    assert_int_equal(mbc_angle_to_deg(5965232), 2147483520);
+    assert_int_equal(mbc_angle_to_deg(5965233), INT32_MAX);
+    assert_int_equal(mbc_angle_to_deg(-5965233), INT32_MIN);
+    assert_int_equal(mbc_rad_to_angle(MBC_Q16_PI), 32768);
+    assert_int_equal(mbc_angle_to_rad(32768), MBC_Q16_PI);
+    assert_int_equal(mbc_angle_to_rad(65536), MBC_Q16_TWO_PI);
+    assert_int_equal(mbc_angle_wrap(32768), -32768);
+    assert_int_equal(mbc_angle_wrap(-32769), 32767);
+    assert_int_equal(mbc_angle_wrap(65536 * 3 + 5), 5);
+    assert_int_equal(mbc_angle_wrap(INT32_MIN), 0);
+    assert_int_equal(mbc_angle_wrap(INT32_MAX), -1);
+    report("mbc_deg_to_angle (units)", ed, BOUND_DEG_TO_ANGLE);
+    report("mbc_rad_to_angle (units)", er, BOUND_RAD_TO_ANGLE);
+    report("mbc_angle_to_rad (LSB)", ea, BOUND_ANGLE_TO_RAD);
+    assert_true(ed <= BOUND_DEG_TO_ANGLE && er <= BOUND_RAD_TO_ANGLE && ea <= BOUND_ANGLE_TO_RAD);
+}
+
+/* ---- Golden checksum: bit-exactness across compilers and targets -------
+ * FNV-1a over the outputs of every non-trivial function on a fixed input
+ * set. Change GOLDEN only on purpose (a deliberate change of tables or
+ * rounding), and say so in docs/fixed-point.md: anything mirroring these
+ * functions (encoder-side simulation, on-target tests) must change too. */
+#define GOLDEN UINT64_C(0x1160941cbe4dbdbb)
+
+static uint64_t fnv_u32(uint64_t h, int32_t v)
+{
+    uint32_t u = (uint32_t)v;
+    int i;
+    for (i = 0; i < 4; i++) {
+        h ^= (u >> (8 * i)) & 0xFFu;
+        h *= UINT64_C(0x100000001B3);
+    }
+    return h;
+}
+
+static void test_golden(void **state)
+{
+    uint64_t h = UINT64_C(0xCBF29CE484222325), s = 12345;
+    int32_t a;
+    int i;
+    (void)state;
+    for (a = 0; a < 65536; a++) {
+        h = fnv_u32(h, mbc_sin_q30(a));
+        h = fnv_u32(h, mbc_sin(a));
+    }
+    for (i = 0; i < 100000; i++) {
+        int32_t x, y;
+        s = s * UINT64_C(6364136223846793005) + UINT64_C(1442695040888963407);
+        x = (int32_t)(uint32_t)(s >> 32) >> ((s >> 8) & 31u);
+        s = s * UINT64_C(6364136223846793005) + UINT64_C(1442695040888963407);
+        y = (int32_t)(uint32_t)(s >> 32) >> ((s >> 8) & 31u);
+        h = fnv_u32(h, mbc_atan2(y, x));
+        h = fnv_u32(h, mbc_q16_mul(x, y));
+        h = fnv_u32(h, mbc_q16_div(x, y));
+        h = fnv_u32(h, mbc_q16_sqrt(x));
+        h = fnv_u32(h, mbc_q16_rsqrt(y));
+        h = fnv_u32(h, (int32_t)mbc_isqrt64((uint64_t)(uint32_t)x * (uint32_t)y));
+        h = fnv_u32(h, mbc_deg_to_angle(x));
+        h = fnv_u32(h, mbc_rad_to_angle(y));
+        h = fnv_u32(h, mbc_angle_to_rad(x >> 3));
+    }
+    printf("    golden checksum 0x%016llx\n", (unsigned long long)h);
+    assert_true(h == GOLDEN);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_constants),
+        cmocka_unit_test(test_saturation),
+        cmocka_unit_test(test_shifts),
+        cmocka_unit_test(test_mul),
+        cmocka_unit_test(test_div),
+        cmocka_unit_test(test_isqrt),
+        cmocka_unit_test(test_sqrt),
+        cmocka_unit_test(test_sin_cos),
+        cmocka_unit_test(test_atan2),
+        cmocka_unit_test(test_angle_conv),
+        cmocka_unit_test(test_golden),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
