@@ -106,6 +106,7 @@ test: deps
 	$(MAKE) test-c-valgrind
 	$(MAKE) test-c-sanitize
 	$(MAKE) test-c-clang
+	$(MAKE) test-firmware
 
 # Tests find packed models and shared data through these variables.
 TEST_ENV = MBC_MODELS=$(abspath $(MODELS_OUT)) MBC_SHARED=$(abspath $(SHARED)) MBC_TOOLS_PY=$(abspath $(VPY)) MBC_ROOT=$(abspath .)
@@ -149,3 +150,6 @@ uninstall:
 
 clean:
 	rm -rf $(BUILD)
+
+# ---- Fragments: ports and test groups add their own rules ---------------------
+include $(sort $(wildcard ports/linux/*.mk tests/*.mk))

@@ -5,7 +5,9 @@
 set -eu
 
 PKGS="build-essential pkg-config python3 python3-venv python3-pip clang llvm \
-libclang-rt-14-dev valgrind libcmocka-dev libpng-dev libosmesa6-dev"
+libclang-rt-14-dev valgrind libcmocka-dev libpng-dev libosmesa6-dev \
+gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm qemu-user \
+gcc-arm-linux-gnueabihf libc6-dev-armhf-cross"
 # Extra packages a caller can ask for (cross builds, ports), e.g. MBC_EXTRA_PKGS="qemu-user".
 PKGS="$PKGS ${MBC_EXTRA_PKGS:-}"
 

@@ -275,7 +275,7 @@ static void test_crafted_errors(void **state)
     assert_int_equal(mbc_model_load(&m, b.data, b.len, 0), MBC_EVERSION);
     RESET(); put_u16(b.data + 6, 7);                  /* newer minor: still loads */
     assert_int_equal(reload(&b), MBC_OK);
-    RESET(); b.data[40] ^= 1;
+    RESET(); section(&b, "VERT", NULL)[0] ^= 1;        /* a coordinate's lowest bit */
     assert_int_equal(mbc_model_load(&m, b.data, b.len, 0), MBC_ECRC);
     assert_int_equal(mbc_model_load(&m, b.data, b.len, MBC_MODEL_SKIP_CRC), MBC_OK);
     RESET(); put_u32(b.data + 8, (uint32_t)b.len + 4);

@@ -53,7 +53,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         model = read_model(args.input, overlay=args.overlay)
         report = validate(model, strict=args.strict)
         blob = pack(model, PackOptions(model_id=args.model_id, au_rings=args.au_rings))
-        c_pair = c_source(blob, args.c_name, os.path.basename(args.input)) if args.c_source else None
+        c_header = os.path.splitext(args.c_source)[0] + ".h" if args.c_source else None
+        c_pair = (c_source(blob, args.c_name, os.path.basename(args.input), os.path.basename(c_header))
+                  if c_header else None)
     except ModelError as e:
         print(f"mbc-pack: error: {e}", file=sys.stderr)
         return 1
@@ -66,7 +68,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.write_source:
         _write(args.write_source, to_mbt(model), "w")
     if c_pair:
-        _write(os.path.splitext(args.c_source)[0] + ".h", c_pair[0], "w")
+        _write(c_header, c_pair[0], "w")
         _write(args.c_source, c_pair[1], "w")
     if not args.quiet:
         print(f"{args.output}: {len(model.vertices)} vertices, {len(model.triangles)} triangles, "

@@ -10,7 +10,7 @@ from . import __version__
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
-def c_source(blob: bytes, name: str, origin: str) -> Tuple[str, str]:
+def c_source(blob: bytes, name: str, origin: str, header_file: str) -> Tuple[str, str]:
     """(header text, source text) defining `const unsigned char name[]` and
     `const unsigned long name_size`."""
     if not _IDENT.match(name):
@@ -24,7 +24,7 @@ def c_source(blob: bytes, name: str, origin: str) -> Tuple[str, str]:
     rows = []
     for i in range(0, len(blob), 16):
         rows.append("    " + ", ".join(f"0x{b:02x}" for b in blob[i:i + 16]) + ",")
-    source = (banner + f"#include \"{name}.h\"\n\n"
+    source = (banner + f"#include \"{header_file}\"\n\n"
               f"const unsigned char {name}[{len(blob)}] = {{\n" + "\n".join(rows) + "\n};\n"
               f"const unsigned long {name}_size = {len(blob)}ul;\n")
     return header, source

@@ -1,0 +1,48 @@
+# Cortex-M firmware (issue 6): the receiver core + the scenario for QEMU's
+# MPS2 AN386 (Cortex-M4) and AN500 (Cortex-M7), Thumb-2, -Os, soft-float.
+#   make firmware        $(BUILD)/fw-m4/fw.elf and $(BUILD)/fw-m7/fw.elf
+#   make test-firmware   host vs QEMU frame CRCs, budgets, instruction counts
+ARM_CC      ?= arm-none-eabi-gcc
+ARM_NM      ?= arm-none-eabi-nm
+FW_DIR      := ports/cortex-m
+FW_SRC      := $(FW_DIR)/startup.c $(FW_DIR)/semihost.c $(FW_DIR)/scenario.c $(FW_DIR)/main.c
+# Declared budgets (the linker enforces them; the check script reports them).
+FW_FLASH_BUDGET := 524288
+FW_RAM_BUDGET   := 98304
+FW_STACK_SIZE   := 8192
+FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections \
+               -fno-unwind-tables -fno-asynchronous-unwind-tables $(WARN) -Iinclude -Isrc -I$(FW_DIR) -I$(MODELS_OUT)
+FW_LDFLAGS   = -nostartfiles -T $(FW_DIR)/mps2.ld -Wl,--gc-sections \
+               -Wl,--defsym=FLASH_BUDGET=$(FW_FLASH_BUDGET) -Wl,--defsym=RAM_BUDGET=$(FW_RAM_BUDGET) \
+               -Wl,--defsym=STACK_SIZE=$(FW_STACK_SIZE)
+
+.PHONY: firmware test-firmware
+firmware: $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf
+
+define FW_TARGET
+$(BUILD)/fw-$(1)/core/%.o: src/%.c $(wildcard include/mbc/*.h src/*.h)
+	@mkdir -p $$(@D)
+	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) -c -o $$@ $$<
+$(BUILD)/fw-$(1)/port/%.o: $(FW_DIR)/%.c $(wildcard $(FW_DIR)/*.h) $(MODELS_OUT)/generic_head_model.c
+	@mkdir -p $$(@D)
+	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) -c -o $$@ $$<
+$(BUILD)/fw-$(1)/model.o: $(MODELS_OUT)/generic_head_model.c
+	@mkdir -p $$(@D)
+	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) -c -o $$@ $$<
+$(BUILD)/fw-$(1)/fw.elf: $(CORE_SRC:src/%.c=$(BUILD)/fw-$(1)/core/%.o) $(FW_SRC:$(FW_DIR)/%.c=$(BUILD)/fw-$(1)/port/%.o) $(BUILD)/fw-$(1)/model.o $(FW_DIR)/mps2.ld
+	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) $(FW_LDFLAGS) -Wl,-Map=$$(@:.elf=.map) -o $$@ \
+	    $(filter %.o,$$^) -lc -lgcc
+	@# no heap and no floating point in the receiver: refuse the image otherwise
+	@if $(ARM_NM) $$@ | grep -E ' (malloc|_malloc_r|free|calloc|realloc|__aeabi_[fd][a-z0-9]*|__aeabi_[ui]?[fd]2[a-z]*)$$$$'; then \
+	    echo "$$@: heap or floating-point routines linked into the receiver" >&2; rm -f $$@; exit 1; fi
+endef
+$(eval $(call FW_TARGET,m4,cortex-m4))
+$(eval $(call FW_TARGET,m7,cortex-m7))
+
+$(BUILD)/fw-host/fw-host: $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c $(MODELS_OUT)/generic_head_model.c $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -o $@ $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c \
+	    $(MODELS_OUT)/generic_head_model.c $(LIB) $(LDFLAGS)
+
+test-firmware: models $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf $(BUILD)/fw-host/fw-host
+	$(PYTHON) scripts/fw_check.py --build $(BUILD) --flash-budget 32768 --ram-budget $(FW_RAM_BUDGET)
