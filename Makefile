@@ -31,12 +31,14 @@ CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/core/%.o)
 LIB      := $(BUILD)/libmbc.a
 
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
-TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+# TEST_EXCLUDE: tests a build cannot run (e.g. the OSMesa oracle in cross builds)
+TEST_EXCLUDE ?=
+TEST_BIN := $(filter-out $(TEST_EXCLUDE:%=$(BUILD)/tests/%),$(TEST_SRC:tests/%.c=$(BUILD)/tests/%))
 TEST_SUPPORT_SRC := $(sort $(wildcard tests/support/*.c))
 TEST_SUPPORT_OBJ := $(TEST_SUPPORT_SRC:tests/support/%.c=$(BUILD)/tests/support/%.o)
 TEST_LIBS := -lcmocka -lm
 
-.PHONY: all lib tools test test-c test-c-valgrind test-c-sanitize test-c-clang test-py \
+.PHONY: all lib tools test test-c test-c-valgrind test-c-sanitize test-c-clang test-py test-armhf \
         deps venv demo bench install uninstall clean models
 
 all: lib
@@ -107,12 +109,15 @@ test: deps
 	$(MAKE) test-c-sanitize
 	$(MAKE) test-c-clang
 	$(MAKE) test-firmware
+	$(MAKE) test-armhf
 
 # Tests find packed models and shared data through these variables.
 TEST_ENV = MBC_MODELS=$(abspath $(MODELS_OUT)) MBC_SHARED=$(abspath $(SHARED)) MBC_TOOLS_PY=$(abspath $(VPY)) MBC_ROOT=$(abspath .)
 
+# TEST_RUNNER runs foreign binaries, e.g. "qemu-arm -L /usr/arm-linux-gnueabihf".
+TEST_RUNNER ?=
 test-c: models $(TEST_BIN)
-	@set -e; for t in $(TEST_BIN); do echo "== $$t"; $(TEST_ENV) $$t; done
+	@set -e; for t in $(TEST_BIN); do echo "== $$t"; $(TEST_ENV) $(TEST_RUNNER) $$t; done
 
 VALGRIND := valgrind --error-exitcode=99 --leak-check=full --show-leak-kinds=all --errors-for-leak-kinds=all -q
 test-c-valgrind: models $(TEST_BIN)
@@ -124,6 +129,17 @@ test-c-sanitize:
 
 test-c-clang:
 	$(MAKE) BUILD=$(BUILD)/clang CC=clang MODELS_OUT=$(abspath $(MODELS_OUT)) VENV=$(abspath $(VENV)) test-c
+
+# 32-bit ARM Linux: the same C tests under qemu-arm (user mode), and the
+# firmware scenario's frame CRCs compared with the x86-64 build.
+ARMHF_PREFIX := arm-linux-gnueabihf-
+ARMHF_RUN    := qemu-arm -L /usr/arm-linux-gnueabihf
+test-armhf: models $(BUILD)/fw-host/fw-host
+	$(MAKE) BUILD=$(BUILD)/armhf CROSS_COMPILE=$(ARMHF_PREFIX) MODELS_OUT=$(abspath $(MODELS_OUT)) \
+	    VENV=$(abspath $(VENV)) TEST_RUNNER="$(ARMHF_RUN)" TEST_EXCLUDE=test_ref_render test-c $(BUILD)/armhf/fw-host/fw-host
+	$(BUILD)/fw-host/fw-host > $(BUILD)/fw-host/frames.txt
+	$(ARMHF_RUN) $(BUILD)/armhf/fw-host/fw-host > $(BUILD)/armhf/fw-host/frames.txt
+	cmp $(BUILD)/fw-host/frames.txt $(BUILD)/armhf/fw-host/frames.txt && echo "armhf: frame CRCs identical to x86-64"
 
 test-py: $(VENV)/.stamp
 	cd tools && ../$(VPY) -m pytest -q tests

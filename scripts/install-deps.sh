@@ -11,8 +11,14 @@ gcc-arm-linux-gnueabihf libc6-dev-armhf-cross"
 # Extra packages a caller can ask for (cross builds, ports), e.g. MBC_EXTRA_PKGS="qemu-user".
 PKGS="$PKGS ${MBC_EXTRA_PKGS:-}"
 
+# The armhf test run links cmocka for 32-bit ARM (Debian multiarch).
+FOREIGN="libcmocka-dev:armhf"
+
 missing=""
 for p in $PKGS; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+for p in $FOREIGN; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
 done
 [ -z "$missing" ] && exit 0
@@ -21,6 +27,7 @@ echo "install-deps: installing:$missing"
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
+dpkg --print-foreign-architectures | grep -qx armhf || $SUDO dpkg --add-architecture armhf
 $SUDO apt-get update -qq
 # shellcheck disable=SC2086
 $SUDO apt-get install -y -qq --no-install-recommends $missing
