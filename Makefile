@@ -83,7 +83,7 @@ PACK_DEPS  := $(VENV)/.stamp $(wildcard tools/mbc_pack/*.py tools/mbc_pack/reade
 PACK       := $(VENV)/bin/mbc-pack -q
 MODEL_FILES := $(MODELS_OUT)/generic_head.mbm $(MODELS_OUT)/octa.mbm
 ifneq ($(wildcard $(SHARED)/data/candide3.wfm),)
-MODEL_FILES += $(MODELS_OUT)/candide3.mbm
+MODEL_FILES += $(MODELS_OUT)/candide3.mbm $(MODELS_OUT)/candide3_raw.mbm
 endif
 
 $(MODELS_OUT)/generic_head.mbm $(MODELS_OUT)/generic_head_model.c: models/generic_head.mbt $(PACK_DEPS)
@@ -97,6 +97,10 @@ $(MODELS_OUT)/octa.mbm: tests/data/octa.mbt $(PACK_DEPS)
 $(MODELS_OUT)/candide3.mbm: $(SHARED)/data/candide3.wfm models/candide3.anim.mbt $(PACK_DEPS)
 	@mkdir -p $(@D)
 	$(PACK) $< --overlay models/candide3.anim.mbt -o $@ --model-id 3
+# The same with CANDIDE's own numbering (no SPEC 3 merge of its 9 duplicates).
+$(MODELS_OUT)/candide3_raw.mbm: $(SHARED)/data/candide3.wfm models/candide3.anim.mbt $(PACK_DEPS)
+	@mkdir -p $(@D)
+	$(PACK) $< --overlay models/candide3.anim.mbt -o $@ --model-id 3 --keep-duplicates
 models: $(MODEL_FILES)
 
 # ---- Tests -----------------------------------------------------------------

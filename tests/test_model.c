@@ -152,22 +152,33 @@ static void test_flash_array_equals_file(void **state)
     free(b.data);
 }
 
+/* CANDIDE-3 as published: 113 vertices, 184 triangles (packed with
+ * --keep-duplicates). Packed by default, SPEC 3 merges the vertices that
+ * duplicate another's position on the midline and drops the ones no face
+ * uses (the lip seams the jaw opens stay apart): 104 vertices. */
 static void test_candide3(void **state)
 {
     char path[512];
-    blob b;
-    mbc_model m;
+    const char *file[2] = { "candide3_raw.mbm", "candide3.mbm" };
+    const unsigned vertices[2] = { 113, 104 };
+    int k;
     (void)state;
     if (!tu_file_exists(tu_shared_path("data/candide3.wfm", path, sizeof path)))
         skip();
-    b = load_packed("candide3.mbm");
-    assert_non_null(b.data);
-    assert_int_equal(mbc_model_load(&m, b.data, b.len, 0), MBC_OK);
-    assert_int_equal(m.vertex_count, 113);
-    assert_int_equal(m.triangle_count, 184);
-    check_all_27_aus(&m);
-    deep_check(&m);
-    free(b.data);
+    for (k = 0; k < 2; k++) {
+        blob b = load_packed(file[k]);
+        mbc_model m;
+        assert_non_null(b.data);
+        assert_int_equal(mbc_model_load(&m, b.data, b.len, 0), MBC_OK);
+        assert_int_equal(m.vertex_count, vertices[k]);
+        assert_int_equal(m.triangle_count, 184);
+        assert_int_equal(m.model_id, 3);
+        check_all_27_aus(&m);
+        assert_int_equal(m.fep_count, 6);
+        assert_true(m.has_jaw);
+        deep_check(&m);
+        free(b.data);
+    }
 }
 
 /* Python (float64 source, written by mbc-pack --write-source) against the

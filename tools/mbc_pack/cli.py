@@ -31,6 +31,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="how many rings of neighbours an AU's effect vertex moves (default 2)")
     p.add_argument("--write-source", metavar="FILE.mbt",
                    help="also write the validated model as .mbt text (full float precision)")
+    p.add_argument("--keep-duplicates", action="store_true",
+                   help="keep vertices that share a position (skip the SPEC 3 merge), e.g. to keep "
+                   "a model's published vertex numbering")
     p.add_argument("--strict", action="store_true", help="holes and non-manifold edges are errors")
     p.add_argument("-q", "--quiet", action="store_true", help="print errors only")
     p.add_argument("--version", action="version", version=f"mbc-pack {__version__}")
@@ -51,7 +54,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     try:
         model = read_model(args.input, overlay=args.overlay)
-        report = validate(model, strict=args.strict)
+        report = validate(model, strict=args.strict, keep_duplicates=args.keep_duplicates)
         blob = pack(model, PackOptions(model_id=args.model_id, au_rings=args.au_rings))
         c_header = os.path.splitext(args.c_source)[0] + ".h" if args.c_source else None
         c_pair = (c_source(blob, args.c_name, os.path.basename(args.input), os.path.basename(c_header))
