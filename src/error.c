@@ -25,6 +25,8 @@ const char *mbc_strerror(int err)
     case MBC_ESTATE: return "invalid call in this state";
     case MBC_EUNSUPPORTED: return "unsupported feature";
     case MBC_EMODEL: return "model not loaded or not matching";
+    case MBC_ESEQ: return "packet out of sequence (older than the last accepted)";
+    case MBC_EDUP: return "duplicate packet";
     default: return "unknown error";
     }
 }

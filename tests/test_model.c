@@ -388,7 +388,7 @@ static void test_every_byte_change_and_truncation(void **state)
                     loaded[flags]++;
                     deep_check(&m);
                 } else {
-                    assert_true(err < 0 && err >= MBC_EMODEL);
+                    assert_true(err < 0 && err >= MBC_ERROR_MIN);
                     assert_string_not_equal(mbc_strerror(err), "unknown error");
                 }
             }
@@ -409,7 +409,7 @@ static void test_strerror(void **state)
     assert_string_equal(mbc_strerror(MBC_OK), "success");
     assert_string_equal(mbc_strerror(1), "unknown error");
     assert_string_equal(mbc_strerror(-1000), "unknown error");
-    for (e = MBC_EMODEL; e < 0; e++) {
+    for (e = MBC_ERROR_MIN; e < 0; e++) {
         assert_string_not_equal(mbc_strerror(e), "unknown error");
         for (f = e + 1; f < 0; f++)
             assert_string_not_equal(mbc_strerror(e), mbc_strerror(f));

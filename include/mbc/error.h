@@ -29,8 +29,12 @@ enum mbc_error {
     MBC_EPACKET = -17,        /* malformed packet */
     MBC_ESTATE = -18,         /* call not valid in the current state */
     MBC_EUNSUPPORTED = -19,   /* valid input using a feature this build lacks */
-    MBC_EMODEL = -20          /* stream refers to a model that is not loaded */
+    MBC_EMODEL = -20,         /* stream refers to a model that is not loaded */
+    MBC_ESEQ = -21,           /* packet older than the last one accepted */
+    MBC_EDUP = -22            /* packet already accepted (same sequence number) */
 };
+/* The most negative code defined (for tests that walk every code). */
+#define MBC_ERROR_MIN MBC_EDUP
 
 /* Short, static, English description of an error code (never NULL). */
 const char *mbc_strerror(int err);
