@@ -1,6 +1,9 @@
-/* Tests of include/mbc/fixed.h against exact integer references (__int128)
- * and libm in double: every documented error bound is asserted on the
- * measured maximum error, which is printed (docs/fixed-point.md quotes it).
+/* Tests of include/mbc/fixed.h against exact integer references and libm in
+ * double: every documented error bound is asserted on the measured maximum
+ * error, which is printed (docs/fixed-point.md quotes it). The exact
+ * references use the portable 128-bit integers of tests/support/int128.h
+ * (no __int128, which 32-bit targets lack), checked first by
+ * test_int128_reference, so every check runs unchanged on armhf.
  * 16-bit angle inputs are swept exhaustively; 32-bit inputs densely near 0,
  * at edges and at random (fixed seed, so runs are reproducible). */
 #include <stdarg.h>
@@ -12,9 +15,7 @@
 #include <cmocka.h>
 
 #include "mbc/fixed.h"
-
-__extension__ typedef __int128 i128;
-__extension__ typedef unsigned __int128 u128;
+#include "support/int128.h"
 
 /* ---- Documented bounds (include/mbc/fixed.h), in LSB of the result ---- */
 #define BOUND_MUL 0.5
@@ -65,23 +66,30 @@ static void report(const char *what, double measured, double bound)
     fflush(stdout);
 }
 
-static int32_t sat_i128(i128 v)
+/* Exact 128-bit references: i128(v) is the int64_t v as a 128-bit value. */
+static ti128 i128(int64_t v) { return ti128_from_i64(v); }
+/* v as int32_t; only used where v is in range. */
+static int32_t to_i32(ti128 v) { return (int32_t)ti128_to_i64(v); }
+
+static int32_t sat_i128(ti128 v)
 {
-    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+    return ti128_cmp_i64(v, INT32_MAX) > 0 ? INT32_MAX : ti128_cmp_i64(v, INT32_MIN) < 0 ? INT32_MIN : to_i32(v);
 }
 /* floor(v / 2^n) for any sign (independent of the shift assumption). */
-static i128 floor_div_pow2(i128 v, unsigned n)
+static ti128 floor_div_pow2(ti128 v, unsigned n)
 {
-    i128 d = (i128)1 << n, q = v / d;
-    if (v % d != 0 && v < 0) q -= 1;
+    ti128 q, rem;
+    ti128_divmod(v, ti128_pow2(n), &q, &rem); /* truncating, as C's / and % */
+    if (!ti128_is_zero(rem) && ti128_is_neg(v)) q = ti128_sub(q, i128(1));
     return q;
 }
 /* num / den rounded half away from zero, den != 0. */
-static i128 div_round_away(i128 num, i128 den)
+static ti128 div_round_away(ti128 num, ti128 den)
 {
-    i128 q = num / den, rem = num - q * den;
-    i128 arem = rem < 0 ? -rem : rem, aden = den < 0 ? -den : den;
-    if (2 * arem >= aden) q += ((num < 0) != (den < 0)) ? -1 : 1;
+    ti128 q = ti128_div(num, den), rem = ti128_sub(num, ti128_mul(q, den));
+    ti128 arem = ti128_abs(rem), aden = ti128_abs(den);
+    if (ti128_cmp(ti128_add(arem, arem), aden) >= 0)
+        q = ti128_add(q, i128((ti128_is_neg(num) != ti128_is_neg(den)) ? -1 : 1));
     return q;
 }
 /* d wrapped into [-32768, 32768) (angle-unit differences). */
@@ -91,6 +99,140 @@ static double wrap_units(double d)
     if (d >= 32768.0) d -= 65536.0;
     if (d < -32768.0) d += 65536.0;
     return d;
+}
+
+/* ---- The 128-bit reference itself -------------------------------------- */
+static ti128 s128(uint64_t hi, uint64_t lo)
+{
+    ti128 v;
+    v.hi = hi;
+    v.lo = lo;
+    return v;
+}
+static tu128 u128(uint64_t hi, uint64_t lo)
+{
+    tu128 v;
+    v.hi = hi;
+    v.lo = lo;
+    return v;
+}
+static int s_eq(ti128 a, ti128 b) { return ti128_cmp(a, b) == 0; }
+static int u_eq(tu128 a, tu128 b) { return tu128_cmp(a, b) == 0; }
+
+/* Known answers (computed with Python integers) and, on pseudo-random
+ * operands, the identities of truncating division and floor shifts: so the
+ * references below are themselves checked on every target. A private
+ * generator keeps rng64()'s sequence, hence every later sample, unchanged. */
+static void test_int128_reference(void **state)
+{
+    const ti128 s_min = s128(UINT64_C(1) << 63, 0), s_max = s128(~(UINT64_C(1) << 63), UINT64_MAX);
+    const uint64_t m64 = UINT64_MAX;
+    uint64_t g = UINT64_C(0x2545F4914F6CDD1D);
+    ti128 q, r;
+    tu128 uq, ur;
+    int i;
+    (void)state;
+    /* Products. */
+    assert_true(s_eq(ti128_mul_i64(INT64_MIN, INT64_MIN), s128(UINT64_C(0x4000000000000000), 0)));
+    assert_true(s_eq(ti128_mul_i64(INT64_MIN, INT64_MAX), s128(UINT64_C(0xC000000000000000), UINT64_C(0x8000000000000000))));
+    assert_true(s_eq(ti128_mul_i64(-3, 5), i128(-15)));
+    assert_true(s_eq(ti128_mul(i128(-3), i128(-5)), i128(15)));
+    assert_true(u_eq(tu128_mul_u64(m64, m64), u128(UINT64_C(0xFFFFFFFFFFFFFFFE), 1)));
+    assert_true(u_eq(tu128_mul_u64(UINT64_C(0x123456789ABCDEF0), UINT64_C(0x0FEDCBA987654321)),
+                     u128(UINT64_C(0x0121FA00AD77D742), UINT64_C(0x2236D88FE5618CF0))));
+    assert_true(s_eq(ti128_mul(s128(0, UINT64_C(1) << 63), i128(-2)), s128(m64, 0)));
+    /* Sums, shifts, comparisons, conversions. */
+    assert_true(s_eq(ti128_add(i128(INT64_MAX), i128(1)), s128(0, UINT64_C(1) << 63)));
+    assert_true(s_eq(ti128_sub(i128(INT64_MIN), i128(1)), s128(m64, ~(UINT64_C(1) << 63))));
+    assert_true(u_eq(tu128_add(u128(0, m64), tu128_from_u64(1)), u128(1, 0)));
+    assert_true(u_eq(tu128_sub(u128(1, 0), tu128_from_u64(1)), u128(0, m64)));
+    assert_true(s_eq(ti128_pow2(126), s128(UINT64_C(1) << 62, 0)));
+    assert_true(s_eq(ti128_shl(i128(1), 127), s_min));
+    assert_true(s_eq(ti128_shl(i128(-3), 64), s128(m64 - 2, 0)));
+    assert_true(u_eq(tu128_shr(u128(m64, 0), 65), u128(0, m64 >> 1)));
+    assert_true(s_eq(ti128_sar(s128(UINT64_C(0xFFFFFFEFFFFFFFFF), m64), 100), i128(-2))); /* -(2^100) - 1 */
+    assert_true(s_eq(ti128_sar(i128(-1), 127), i128(-1)));
+    assert_true(s_eq(ti128_sar(s_min, 127), i128(-1)));
+    assert_true(s_eq(ti128_sar(s_max, 126), i128(1)));
+    assert_true(ti128_cmp(s_min, i128(-1)) < 0 && ti128_cmp(i128(-1), i128(0)) < 0);
+    assert_true(ti128_cmp(i128(1), s_max) < 0 && ti128_cmp(s_max, s_min) > 0);
+    assert_true(ti128_cmp_i64(s128(0, UINT64_C(1) << 63), INT64_MAX) > 0);
+    assert_true(ti128_cmp_i64(s128(m64, 0), INT64_MIN) < 0);
+    assert_true(tu128_cmp(u128(UINT64_C(1) << 63, 0), u128(~(UINT64_C(1) << 63), m64)) > 0);
+    assert_true(tu128_cmp_u64(u128(1, 0), m64) > 0 && tu128_cmp_u64(u128(0, 5), 5) == 0);
+    assert_true(ti128_fits_i64(i128(INT64_MIN)) && ti128_fits_i64(i128(INT64_MAX)));
+    assert_true(!ti128_fits_i64(ti128_sub(i128(INT64_MIN), i128(1))));
+    assert_true(!ti128_fits_i64(ti128_add(i128(INT64_MAX), i128(1))));
+    assert_true(ti128_to_i64(i128(INT64_MIN)) == INT64_MIN && ti128_to_i64(i128(-1)) == -1);
+    assert_true(ti128_is_neg(s_min) && !ti128_is_neg(s_max) && ti128_is_zero(i128(0)));
+    assert_true(s_eq(ti128_abs(i128(-7)), i128(7)) && s_eq(ti128_neg(i128(7)), i128(-7)));
+    /* Division: truncating, remainder with the dividend's sign. */
+    ti128_divmod(s128(UINT64_C(0xFFFFFFEFFFFFFFFF), UINT64_C(0xFFFFFFFFFFFFCFC7)), i128(7), &q, &r);
+    assert_true(s_eq(q, s128(UINT64_C(0xFFFFFFFDB6DB6DB6), UINT64_C(0xDB6DB6DB6DB6D48B))) && s_eq(r, i128(-6)));
+    ti128_divmod(s_max, s128(m64 - 1, m64 - 2), &q, &r); /* (2^127 - 1) / -(2^64 + 3) */
+    assert_true(s_eq(q, s128(m64, UINT64_C(0x8000000000000002))) && s_eq(r, s128(0, UINT64_C(0x8000000000000005))));
+    assert_true(s_eq(ti128_div(i128(-7), i128(2)), i128(-3)) && s_eq(ti128_rem(i128(-7), i128(2)), i128(-1)));
+    assert_true(s_eq(ti128_div(i128(7), i128(-2)), i128(-3)) && s_eq(ti128_rem(i128(7), i128(-2)), i128(1)));
+    tu128_divmod(u128(m64, m64), u128(1, 1), &uq, &ur);
+    assert_true(u_eq(uq, u128(0, m64)) && u_eq(ur, u128(0, 0)));
+    tu128_divmod(u128(m64, m64), tu128_from_u64(m64), &uq, &ur);
+    assert_true(u_eq(uq, u128(1, 1)) && u_eq(ur, u128(0, 0)));
+    tu128_divmod(u128(m64, m64), tu128_from_u64(UINT64_C(10000000000000000000)), &uq, &ur);
+    assert_true(u_eq(uq, u128(1, UINT64_C(0xD83C94FB6D2AC34A))) && u_eq(ur, u128(0, UINT64_C(0x2ED503946AEFFFFF))));
+    /* To double: round to nearest, ties to even (an ULP of 2^12 at 2^64). */
+    assert_true(tu128_to_double(u128(1, UINT64_C(1) << 11)) == 18446744073709551616.0);
+    assert_true(tu128_to_double(u128(1, (UINT64_C(1) << 11) + 1)) == 18446744073709555712.0);
+    assert_true(tu128_to_double(u128(1, UINT64_C(3) << 11)) == 18446744073709559808.0);
+    assert_true(tu128_to_double(u128(m64, m64)) == ldexp(1.0, 128));
+    assert_true(ti128_to_double(ti128_neg(s128(1, (UINT64_C(1) << 11) + 1))) == -18446744073709555712.0);
+    assert_true(ti128_to_double(s_min) == -ldexp(1.0, 127));
+    assert_true(ti128_to_double(i128(-(INT64_C(1) << 53) - 1)) == -9007199254740992.0);
+    assert_true(ti128_to_double(i128(-12345)) == -12345.0);
+    /* Identities on pseudo-random operands of every size. */
+    for (i = 0; i < 100000; i++) {
+        uint64_t w[4];
+        ti128 a, b, p;
+        tu128 ua, ub, up;
+        int64_t x, y;
+        unsigned n;
+        int k;
+        for (k = 0; k < 4; k++) {
+            g ^= g >> 12;
+            g ^= g << 25;
+            g ^= g >> 27;
+            w[k] = g * UINT64_C(2685821657736338717);
+        }
+        n = (unsigned)(w[3] & 127u);
+        a = ti128_sar(s128(w[0], w[1]), (unsigned)(w[2] & 127u));
+        b = ti128_sar(s128(w[2], w[3]), (unsigned)((w[0] >> 7) & 127u));
+        if (!ti128_is_zero(b) && !(s_eq(a, s_min) && s_eq(b, i128(-1)))) {
+            ti128_divmod(a, b, &q, &r);
+            assert_true(s_eq(ti128_add(ti128_mul(q, b), r), a));
+            assert_true(ti128_cmp(ti128_abs(r), ti128_abs(b)) < 0 || s_eq(b, s_min));
+            assert_true(ti128_is_zero(r) || ti128_is_neg(r) == ti128_is_neg(a));
+        }
+        ua = tu128_shr(u128(w[1], w[0]), (unsigned)(w[3] >> 57));
+        ub = tu128_shr(u128(w[3], w[2]), (unsigned)(w[1] >> 57));
+        if (!u_eq(ub, u128(0, 0))) {
+            tu128_divmod(ua, ub, &uq, &ur);
+            assert_true(u_eq(tu128_add(tu128_mul(uq, ub), ur), ua) && tu128_cmp(ur, ub) < 0);
+        }
+        if (n < 127) { /* floor shift == floor division by 2^n */
+            ti128_divmod(a, ti128_pow2(n), &q, &r);
+            if (!ti128_is_zero(r) && ti128_is_neg(a)) q = ti128_sub(q, i128(1));
+            assert_true(s_eq(ti128_sar(a, n), q));
+            assert_true(s_eq(ti128_shl(a, n), ti128_mul(a, ti128_pow2(n))));
+        }
+        assert_true(u_eq(tu128_shl(ua, n), tu128_mul(ua, tu128_shl(tu128_from_u64(1), n))));
+        x = ti128_to_i64(s128(0, w[0]));
+        y = ti128_to_i64(s128(0, w[1]));
+        p = ti128_mul_i64(x, y);
+        assert_true(s_eq(p, ti128_mul(i128(x), i128(y))) && ti128_to_i64(p) == ti128_to_i64(s128(0, w[0] * w[1])));
+        up = tu128_mul_u64(w[0], w[1]);
+        assert_true(u_eq(tu128_mul(tu128_from_u64(w[0]), tu128_from_u64(w[1])), up) && up.lo == w[0] * w[1]);
+        assert_true(s_eq(ti128_sub(ti128_add(a, b), b), a) && s_eq(ti128_add(a, ti128_neg(a)), i128(0)));
+        assert_true(ti128_cmp(a, b) == -ti128_cmp(b, a) && (ti128_cmp(a, b) == 0) == s_eq(a, b));
+    }
 }
 
 /* ---- Constants and macros ---------------------------------------------- */
@@ -121,8 +263,9 @@ static void test_constants(void **state)
     /* The macros against an independent rounding, at run time. */
     for (num = -3000; num <= 3000; num++)
         for (den = 1; den <= 40; den++) {
-            assert_int_equal(MBC_Q16_FRAC(num, den), (int32_t)div_round_away((i128)num * 65536, den));
-            assert_int_equal(MBC_ANGLE_DEG(num, den), (int32_t)div_round_away((i128)num * 65536, (i128)den * 360));
+            assert_int_equal(MBC_Q16_FRAC(num, den), to_i32(div_round_away(ti128_mul_i64(num, 65536), i128(den))));
+            assert_int_equal(MBC_ANGLE_DEG(num, den),
+                             to_i32(div_round_away(ti128_mul_i64(num, 65536), ti128_mul_i64(den, 360))));
         }
 }
 
@@ -156,8 +299,8 @@ static void test_saturation(void **state)
     for (i = 0; i < N_EDGES; i++)
         for (j = 0; j < N_EDGES; j++) {
             int64_t a = edges[i], b = edges[j];
-            assert_int_equal(mbc_add_sat32(edges[i], edges[j]), sat_i128((i128)a + b));
-            assert_int_equal(mbc_sub_sat32(edges[i], edges[j]), sat_i128((i128)a - b));
+            assert_int_equal(mbc_add_sat32(edges[i], edges[j]), sat_i128(ti128_add(i128(a), i128(b))));
+            assert_int_equal(mbc_sub_sat32(edges[i], edges[j]), sat_i128(ti128_sub(i128(a), i128(b))));
         }
 }
 
@@ -171,27 +314,27 @@ static void test_shifts(void **state)
         int64_t w = k < N_EDGES ? (int64_t)edges[k] * 0x7FFFFFFF : (int64_t)rng64() >> (rng64() & 63u);
         for (n = 0; n <= 33; n++) {
             unsigned nc = n > 31 ? 31 : n;
-            int32_t expect = n == 0 ? v : (int32_t)floor_div_pow2((i128)v + ((i128)1 << (nc - 1)), nc);
+            int32_t expect = n == 0 ? v : to_i32(floor_div_pow2(ti128_add(i128(v), ti128_pow2(nc - 1)), nc));
             assert_int_equal(mbc_shr_round32(v, n), expect);
-            assert_int_equal(mbc_shl_sat32(v, n), sat_i128((i128)v * ((i128)1 << (n > 32 ? 32 : n))));
+            assert_int_equal(mbc_shl_sat32(v, n), sat_i128(ti128_mul(i128(v), ti128_pow2(n > 32 ? 32 : n))));
         }
         for (n = 0; n <= 64; n++) {
             unsigned nc = n > 63 ? 63 : n;
-            i128 expect = n == 0 ? w : floor_div_pow2((i128)w + ((i128)1 << (nc - 1)), nc);
-            assert_true(mbc_shr_round64(w, n) == (int64_t)expect);
+            ti128 expect = n == 0 ? i128(w) : floor_div_pow2(ti128_add(i128(w), ti128_pow2(nc - 1)), nc);
+            assert_true(mbc_shr_round64(w, n) == ti128_to_i64(expect));
         }
     }
     /* Format conversions. */
     for (i = 0; i < N_EDGES; i++) {
         int32_t v = edges[i];
-        assert_int_equal(mbc_q16_from_int(v), sat_i128((i128)v * 65536));
-        assert_int_equal(mbc_q16_floor(v), (int32_t)floor_div_pow2(v, 16));
-        assert_int_equal(mbc_q16_round(v), (int32_t)floor_div_pow2((i128)v + 32768, 16));
-        assert_int_equal(mbc_q14_to_q16(v), sat_i128((i128)v * 4));
-        assert_int_equal(mbc_q16_to_q14(v), (int32_t)floor_div_pow2((i128)v + 2, 2));
-        assert_int_equal(mbc_q30_to_q16(v), (int32_t)floor_div_pow2((i128)v + 8192, 14));
-        assert_int_equal(mbc_q30_to_q14(v), (int32_t)floor_div_pow2((i128)v + 32768, 16));
-        assert_int_equal(mbc_q14_to_q30(v), sat_i128((i128)v * 65536));
+        assert_int_equal(mbc_q16_from_int(v), sat_i128(ti128_mul_i64(v, 65536)));
+        assert_int_equal(mbc_q16_floor(v), to_i32(floor_div_pow2(i128(v), 16)));
+        assert_int_equal(mbc_q16_round(v), to_i32(floor_div_pow2(ti128_add(i128(v), i128(32768)), 16)));
+        assert_int_equal(mbc_q14_to_q16(v), sat_i128(ti128_mul_i64(v, 4)));
+        assert_int_equal(mbc_q16_to_q14(v), to_i32(floor_div_pow2(ti128_add(i128(v), i128(2)), 2)));
+        assert_int_equal(mbc_q30_to_q16(v), to_i32(floor_div_pow2(ti128_add(i128(v), i128(8192)), 14)));
+        assert_int_equal(mbc_q30_to_q14(v), to_i32(floor_div_pow2(ti128_add(i128(v), i128(32768)), 16)));
+        assert_int_equal(mbc_q14_to_q30(v), sat_i128(ti128_mul_i64(v, 65536)));
     }
     assert_int_equal(mbc_q16_round(-32768), 0);  /* -0.5 rounds half up */
     assert_int_equal(mbc_q16_round(32768), 1);
@@ -201,12 +344,12 @@ static void test_shifts(void **state)
 /* ---- Multiplication ---------------------------------------------------- */
 static void check_mul(int32_t a, int32_t b, unsigned n, double *maxerr)
 {
-    i128 p = (i128)a * b;
-    int32_t expect = sat_i128(floor_div_pow2(p + ((i128)1 << (n - 1)), n));
+    ti128 p = ti128_mul_i64(a, b);
+    int32_t expect = sat_i128(floor_div_pow2(ti128_add(p, ti128_pow2(n - 1)), n));
     int32_t r = mbc_mul_qn(a, b, n);
     assert_int_equal(r, expect);
     if (r != INT32_MAX && r != INT32_MIN) {
-        double err = fabs((double)((i128)r * ((i128)1 << n) - p) / ldexp(1.0, (int)n));
+        double err = fabs(ti128_to_double(ti128_sub(ti128_mul(i128(r), ti128_pow2(n)), p)) / ldexp(1.0, (int)n));
         if (err > *maxerr) *maxerr = err;
     }
 }
@@ -257,11 +400,11 @@ static void check_div(int32_t a, int32_t b, unsigned n, double *maxerr)
         return;
     }
     {
-        i128 num = (i128)a * ((i128)1 << n);
-        int32_t expect = sat_i128(div_round_away(num, b));
+        ti128 num = ti128_mul(i128(a), ti128_pow2(n));
+        int32_t expect = sat_i128(div_round_away(num, i128(b)));
         assert_int_equal(r, expect);
         if (r != INT32_MAX && r != INT32_MIN) {
-            double err = fabs((double)((i128)r * b - num) / (double)b);
+            double err = fabs(ti128_to_double(ti128_sub(ti128_mul_i64(r, b), num)) / (double)b);
             if (err > *maxerr) *maxerr = err;
         }
     }
@@ -316,8 +459,8 @@ static void check_isqrt32(uint32_t n)
 }
 static void check_isqrt64(uint64_t n)
 {
-    u128 r = mbc_isqrt64(n);
-    assert_true(r * r <= n && (r + 1) * (r + 1) > n);
+    uint64_t r = mbc_isqrt64(n); /* < 2^32, so r + 1 cannot wrap; the squares may need 65 bits */
+    assert_true(tu128_cmp_u64(tu128_mul_u64(r, r), n) <= 0 && tu128_cmp_u64(tu128_mul_u64(r + 1, r + 1), n) > 0);
 }
 
 static void test_isqrt(void **state)
@@ -361,11 +504,11 @@ static void check_sqrt(int32_t a, double *maxerr)
         return;
     }
     {
-        u128 x4 = (u128)(uint32_t)a << 18; /* 4 a 2^16 */
-        u128 lo = (u128)(2 * (uint64_t)r - 1) * (2 * (uint64_t)r - 1);
-        u128 hi = (u128)(2 * (uint64_t)r + 1) * (2 * (uint64_t)r + 1);
+        tu128 x4 = tu128_shl(tu128_from_u64((uint32_t)a), 18); /* 4 a 2^16 */
+        tu128 lo = tu128_mul_u64(2 * (uint64_t)r - 1, 2 * (uint64_t)r - 1);
+        tu128 hi = tu128_mul_u64(2 * (uint64_t)r + 1, 2 * (uint64_t)r + 1);
         double err = fabs((double)r - sqrt((double)a * 65536.0));
-        assert_true(r >= 1 && lo <= x4 && x4 < hi);
+        assert_true(r >= 1 && tu128_cmp(lo, x4) <= 0 && tu128_cmp(x4, hi) < 0);
         if (err > *maxerr) *maxerr = err;
     }
 }
@@ -379,11 +522,12 @@ static void check_rsqrt(int32_t a, double *maxerr)
     }
     {
         /* (2r - 1)^2 a <= 2^50 < (2r + 1)^2 a */
-        u128 lo = (u128)(2 * (uint64_t)r - 1) * (2 * (uint64_t)r - 1) * (uint32_t)a;
-        u128 hi = (u128)(2 * (uint64_t)r + 1) * (2 * (uint64_t)r + 1) * (uint32_t)a;
-        u128 x = (u128)1 << 50;
+        tu128 ua = tu128_from_u64((uint32_t)a);
+        tu128 lo = tu128_mul(tu128_mul_u64(2 * (uint64_t)r - 1, 2 * (uint64_t)r - 1), ua);
+        tu128 hi = tu128_mul(tu128_mul_u64(2 * (uint64_t)r + 1, 2 * (uint64_t)r + 1), ua);
+        tu128 x = tu128_shl(tu128_from_u64(1), 50);
         double err = fabs((double)r - 16777216.0 / sqrt((double)a));
-        assert_true(r >= 1 && lo <= x && x < hi);
+        assert_true(r >= 1 && tu128_cmp(lo, x) <= 0 && tu128_cmp(x, hi) < 0);
         if (err > *maxerr) *maxerr = err;
     }
 }
@@ -557,7 +701,7 @@ static void check_deg(int32_t deg, double *maxerr)
 {
     int32_t r = mbc_deg_to_angle(deg);
     double err = fabs((double)r - (double)deg / 360.0);
-    assert_int_equal(r, (int32_t)div_round_away(deg, 360));
+    assert_int_equal(r, to_i32(div_round_away(i128(deg), i128(360))));
     if (err > *maxerr) *maxerr = err;
 }
 static void check_rad(int32_t rad, double *maxerr)
@@ -597,7 +741,7 @@ static void test_angle_conv(void **state)
         check_deg(edges[i], &ed);
         check_rad(edges[i], &er);
         check_a2r(edges[i], &ea);
-        assert_int_equal(mbc_angle_to_deg(edges[i]), sat_i128((i128)edges[i] * 360));
+        assert_int_equal(mbc_angle_to_deg(edges[i]), sat_i128(ti128_mul_i64(edges[i], 360)));
     }
     for (i = 0; i < 1000000; i++) {
         int32_t r = rnd32();
@@ -605,7 +749,7 @@ static void test_angle_conv(void **state)
         check_rad(r, &er);
         check_a2r(r, &ea);
         check_a2r(r >> 2, &ea); /* more samples below the saturation threshold */
-        assert_int_equal(mbc_angle_to_deg(r), sat_i128((i128)r * 360));
+        assert_int_equal(mbc_angle_to_deg(r), sat_i128(ti128_mul_i64(r, 360)));
     }
     for (v = 341782637 - 1000; v <= 341782637 + 1000; v++) { /* saturation threshold */
         check_a2r(v, &ea);
@@ -687,6 +831,7 @@ static void test_golden(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_int128_reference),
         cmocka_unit_test(test_constants),
         cmocka_unit_test(test_saturation),
         cmocka_unit_test(test_shifts),
