@@ -66,6 +66,12 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
         return MBC_EINVAL;
     if (m->au_count > MBC_MODEL_MAX_AUS)
         return MBC_ELIMIT;
+    for (i = 0; i < m->vertex_count; i++) {
+        uint32_t first, count;
+        mbc_model_neighbours(m, i, &first, &count);
+        if (count > ANIM_MAX_VALENCE)      /* normal sums must fit int32 */
+            return MBC_ELIMIT;
+    }
     if (size < mbc_anim_size(m->vertex_count, m->triangle_count))
         return MBC_ESMALL;
     a->model = *m;
@@ -313,6 +319,25 @@ static void update_pose(mbc_anim *a, uint32_t now)
         }
         set_pose_component(&a->pose, c, v);
     }
+}
+
+int mbc_anim_set_state(mbc_anim *a, const mbc_q16_t *au_q16, uint32_t au_count, const mbc_pose *pose)
+{
+    uint32_t i;
+    if (!a || !au_q16 || !pose || au_count != a->au_count || pose->scale_q16 <= 0)
+        return MBC_EINVAL;
+    for (i = 0; i < au_count; i++) {
+        anim_au *s = &a->au[i];
+        s->cur_q16 = s->dst_q16 = clamp_au(s, au_q16[i]);
+        s->finish = a->frame;
+    }
+    a->pose = *pose;
+    for (i = 0; i < ANIM_CHANNELS; i++)
+        a->chan[i].active = 0;
+    /* the facial queue counts as busy for one return time, then runs out as usual */
+    a->resting = 0;
+    a->face_busy_until = a->frame + a->rest_return_frames;
+    return MBC_OK;
 }
 
 void mbc_anim_step(mbc_anim *a)

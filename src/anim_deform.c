@@ -84,6 +84,38 @@ static void apply_jaw(mbc_anim *a)
     }
 }
 
+/* Face cross products are clamped to +-2^24 (the normal shift chosen at init
+ * keeps real ones below that), so sums over up to 127 faces fit int32
+ * (mbc_anim_init refuses vertices with more neighbours). */
+#define NORMAL_FACE_MAX (1 << 24)
+
+static int32_t clamp_face(int64_t v)
+{
+    return v > NORMAL_FACE_MAX ? NORMAL_FACE_MAX : v < -NORMAL_FACE_MAX ? -NORMAL_FACE_MAX : (int32_t)v;
+}
+
+/* Unit vector of (x, y, z) in Q2.14: scale the vector to below 2^15 first
+ * so that the length and the divisions stay in 32 bits (SDIV on Cortex-M). */
+static void normalise_q14(int32_t x, int32_t y, int32_t z, int16_t *out)
+{
+    uint32_t m = mbc_uabs32(x) | mbc_uabs32(y) | mbc_uabs32(z), len;
+    int sh = 0;
+    while ((m >> sh) >= 32768u)
+        sh++;
+    x >>= sh;
+    y >>= sh;
+    z >>= sh;
+    len = mbc_isqrt32((uint32_t)(x * x) + (uint32_t)(y * y) + (uint32_t)(z * z));
+    if (len == 0) {
+        out[0] = out[1] = 0;
+        out[2] = 0;
+        return;
+    }
+    out[0] = (int16_t)((x * 16384 + (x >= 0 ? 1 : -1) * (int32_t)(len / 2)) / (int32_t)len);
+    out[1] = (int16_t)((y * 16384 + (y >= 0 ? 1 : -1) * (int32_t)(len / 2)) / (int32_t)len);
+    out[2] = (int16_t)((z * 16384 + (z >= 0 ? 1 : -1) * (int32_t)(len / 2)) / (int32_t)len);
+}
+
 /* Vertex normal = normalised sum of the adjacent faces' cross products
  * (area-weighted), to Q2.14. */
 static void compute_normals(mbc_anim *a)
@@ -92,33 +124,31 @@ static void compute_normals(mbc_anim *a)
     int32_t *acc = anim_nacc(a);
     int16_t *n = anim_norm(a);
     uint32_t i, t, sh = a->normal_shift;
-    int c;
     for (i = 0; i < 3 * a->vertex_count; i++)
         acc[i] = 0;
     for (t = 0; t < a->model.triangle_count; t++) {
         uint16_t v[3];
-        int64_t e1[3], e2[3];
-        int32_t cr[3];
+        const mbc_q16_t *p0, *p1, *p2;
+        int64_t e1x, e1y, e1z, e2x, e2y, e2z;
+        int32_t cx, cy, cz;
         mbc_model_triangle(&a->model, t, v);
-        for (c = 0; c < 3; c++) {
-            e1[c] = (int64_t)p[3u * v[1] + (uint32_t)c] - p[3u * v[0] + (uint32_t)c];
-            e2[c] = (int64_t)p[3u * v[2] + (uint32_t)c] - p[3u * v[0] + (uint32_t)c];
+        p0 = p + 3u * v[0];
+        p1 = p + 3u * v[1];
+        p2 = p + 3u * v[2];
+        e1x = (int64_t)p1[0] - p0[0]; e1y = (int64_t)p1[1] - p0[1]; e1z = (int64_t)p1[2] - p0[2];
+        e2x = (int64_t)p2[0] - p0[0]; e2y = (int64_t)p2[1] - p0[1]; e2z = (int64_t)p2[2] - p0[2];
+        cx = clamp_face((e1y * e2z - e1z * e2y) >> sh);
+        cy = clamp_face((e1z * e2x - e1x * e2z) >> sh);
+        cz = clamp_face((e1x * e2y - e1y * e2x) >> sh);
+        for (i = 0; i < 3; i++) {
+            int32_t *q = acc + 3u * v[i];
+            q[0] += cx;
+            q[1] += cy;
+            q[2] += cz;
         }
-        cr[0] = mbc_sat32((e1[1] * e2[2] - e1[2] * e2[1]) >> sh);
-        cr[1] = mbc_sat32((e1[2] * e2[0] - e1[0] * e2[2]) >> sh);
-        cr[2] = mbc_sat32((e1[0] * e2[1] - e1[1] * e2[0]) >> sh);
-        for (i = 0; i < 3; i++)
-            for (c = 0; c < 3; c++)
-                acc[3u * v[i] + (uint32_t)c] = mbc_add_sat32(acc[3u * v[i] + (uint32_t)c], cr[c]);
     }
-    for (i = 0; i < a->vertex_count; i++) {
-        int64_t x = acc[3 * i], y = acc[3 * i + 1], z = acc[3 * i + 2];
-        uint64_t len = mbc_isqrt64((uint64_t)(x * x + y * y + z * z));
-        for (c = 0; c < 3; c++)
-            n[3 * i + (uint32_t)c] = (int16_t)(len ? (acc[3 * i + (uint32_t)c] * (int64_t)16384 +
-                                               (acc[3 * i + (uint32_t)c] >= 0 ? (int64_t)(len / 2) : -(int64_t)(len / 2))) /
-                                               (int64_t)len : 0);
-    }
+    for (i = 0; i < a->vertex_count; i++)
+        normalise_q14(acc[3 * i], acc[3 * i + 1], acc[3 * i + 2], n + 3 * i);
 }
 
 void mbc_anim_deform(mbc_anim *a)

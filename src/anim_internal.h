@@ -8,7 +8,8 @@
 
 /* Per vertex: rest xyz, deformed xyz, normal accumulator xyz (int32), normal xyz (int16). */
 #define ANIM_BYTES_PER_VERTEX (3 * 4 + 3 * 4 + 3 * 4 + 3 * 2)
-#define ANIM_CHANNELS 7           /* rot x, y, z, translate x, y, z, scale */
+#define ANIM_CHANNELS 7
+#define ANIM_MAX_VALENCE 120      /* neighbours of a vertex (faces around it) */           /* rot x, y, z, translate x, y, z, scale */
 
 typedef struct anim_au {
     mbc_q16_t cur_q16, dst_q16;   /* extension, percent Q16.16 */

@@ -94,6 +94,12 @@ void mbc_anim_clear_queues(mbc_anim *a);
 /* Set how long the return to rest takes when the facial queue runs out. */
 void mbc_anim_set_rest_return(mbc_anim *a, uint32_t ms);
 
+/* Set the current state outright (a refresh point of the bitstream): AU i
+ * takes au_q16[i] (clamped to its range) now, with nothing in motion; the
+ * pose is set and its motion channels stop. Pending queue entries stay.
+ * MBC_EINVAL on NULL or au_count != the model's AU count. */
+int mbc_anim_set_state(mbc_anim *a, const mbc_q16_t *au_q16, uint32_t au_count, const mbc_pose *pose);
+
 /* Advance one frame: start due events, apply eq 6.1-6.2 to every AU and the
  * motion interpolation to the pose. Work: O(AUs + events started). */
 void mbc_anim_step(mbc_anim *a);
