@@ -1,7 +1,20 @@
-# Host image I/O shared by the Linux tools and tests (PNG via libpng, PPM, Y4M).
-LINUX_DIR := ports/linux
+# Linux host tools (ports/linux): image I/O, shared helpers, and the programs
+# that drive the receiver core on a PC.
+LINUX_DIR    := ports/linux
+PNG_FLAGS    := $(shell pkg-config --cflags libpng 2>/dev/null)
+PNG_LINK     := $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng)
+HOST_OBJ     := $(BUILD)/linux/image_io.o $(BUILD)/linux/host_util.o
 IMAGE_IO_OBJ := $(BUILD)/linux/image_io.o
 
-$(IMAGE_IO_OBJ): $(LINUX_DIR)/image_io.c $(LINUX_DIR)/image_io.h
+$(BUILD)/linux/image_io.o: $(LINUX_DIR)/image_io.c $(LINUX_DIR)/image_io.h
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_ALL) $(shell pkg-config --cflags libpng 2>/dev/null) -c -o $@ $<
+	$(CC) $(CFLAGS_ALL) $(PNG_FLAGS) -c -o $@ $<
+$(BUILD)/linux/host_util.o: $(LINUX_DIR)/host_util.c $(LINUX_DIR)/host_util.h $(LINUX_DIR)/image_io.h
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -c -o $@ $<
+
+$(BUILD)/linux/mbc-render: $(LINUX_DIR)/mbc_render.c $(HOST_OBJ) $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -I$(LINUX_DIR) -o $@ $< $(HOST_OBJ) $(LIB) $(PNG_LINK) -lm $(LDFLAGS)
+
+tools: $(BUILD)/linux/mbc-render

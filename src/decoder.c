@@ -1,0 +1,388 @@
+/* The decoder: bitstream parser -> animation engine -> transformation ->
+ * rendering engine, all in one caller-provided block (include/mbc/decoder.h). */
+#include "mbc/decoder.h"
+#include "mbc/anim.h"
+#include "mbc/bitstream.h"
+#include "mbc/error.h"
+#include "mbc/transform.h"
+
+/* Fixed viewing set-up (the shared benchmark's): camera 6.2 units in front
+ * of the head's centre, 30 degrees vertical field of view, D = 4, F = 9. */
+#define VIEW_DISTANCE_Q16 406323      /* 6.2 */
+#define VIEW_NEAR_Q16 (4 * 65536)
+#define VIEW_FAR_Q16 (9 * 65536)
+#define VIEW_FOVY 5461                /* 30 degrees in binary angle units */
+
+struct mbc_decoder {
+    mbc_model model;
+    mbc_decoder_config cfg;
+    uint32_t fps;
+    mbc_anim *anim;
+    mbc_render *render;
+    mbc_bs_parser *parser;
+    mbc_bs_sink sink;
+    mbc_texture texture;
+    uint8_t has_texture;
+    uint8_t shape_generation;
+    uint32_t shape_have[2];           /* pieces of the current model update received */
+    uint32_t shape_count;
+    uint32_t shape_iterations;
+    mbc_decoder_stats stats;
+    uint16_t *texels;                 /* cfg.tex_width x cfg.tex_height RGB565 */
+    uint16_t *uv;                     /* 2 a vertex (spherical coordinates, SPEC 5) */
+    uint8_t *tri_flags;               /* 1 a triangle (seam / pole corrections) */
+    uint16_t *tris;                   /* 3 a triangle, copied from the model */
+    mbc_q16_t *eye_q16;               /* 3 a vertex, eye space */
+    int16_t *eye_normal_q14;          /* 3 a vertex */
+    mbc_q16_t *shape_ctrl_q16;        /* 3 a vertex: model-update control displacements */
+    uint8_t *shape_mask;              /* 1 bit a vertex */
+    mbc_q16_t *shape_out_q16;         /* 3 a vertex: the person's rest mesh */
+};
+
+static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
+
+static int config_ok(const mbc_model *m, const mbc_decoder_config *c)
+{
+    return m && c && m->base && c->width >= 2 && c->height >= 2 && c->width <= MBC_RENDER_MAX_SIZE &&
+           c->height <= MBC_RENDER_MAX_SIZE && c->band_lines >= 1 && c->band_lines <= c->height &&
+           c->format <= MBC_PIX_RGB888 && c->tex_width <= MBC_BS_TEX_MAX_W &&
+           c->tex_height <= MBC_BS_TEX_MAX_H && !(c->tex_width & (c->tex_width - 1u)) &&
+           !(c->tex_height & (c->tex_height - 1u));
+}
+
+/* Sizes of the sub-blocks, in layout order. */
+static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[12])
+{
+    size_t nv = m->vertex_count, nt = m->triangle_count;
+    part[0] = align8(sizeof(mbc_decoder));
+    part[1] = align8(mbc_anim_size(m->vertex_count, m->triangle_count));
+    part[2] = align8(mbc_render_size(c->width, c->band_lines, m->vertex_count, m->triangle_count));
+    part[3] = align8(mbc_bs_parser_size());
+    part[4] = align8((size_t)c->tex_width * c->tex_height * 2u);
+    part[5] = align8(nv * 2u * 2u);
+    part[6] = align8(nt);
+    part[7] = align8(nt * 3u * 2u);
+    part[8] = align8(nv * 3u * 4u);
+    part[9] = align8(nv * 3u * 2u);
+    part[10] = align8(nv * 3u * 4u) * 2u + align8((nv + 7u) / 8u);  /* ctrl + out + mask */
+    part[11] = 0;
+}
+
+size_t mbc_decoder_size(const mbc_model *m, const mbc_decoder_config *cfg)
+{
+    size_t part[12], total = 0;
+    int i;
+    if (!config_ok(m, cfg))
+        return 0;
+    layout(m, cfg, part);
+    if (part[1] == 0 || part[2] == 0)
+        return 0;
+    for (i = 0; i < 12; i++)
+        total += part[i];
+    return total;
+}
+
+static int update_uv(mbc_decoder *d, const mbc_q16_t *rest)
+{
+    mbc_q16_t centre[3];
+    mbc_model_centre(&d->model, centre);
+    return mbc_sphere_uv(rest, d->model.vertex_count, centre, d->tris, d->model.triangle_count,
+                         d->uv, d->tri_flags);
+}
+
+/* A session header: the frame rate restarts the animation clock, and the
+ * texture is used when its size fits this decoder's buffer. */
+static void start_session(mbc_decoder *d, const mbc_bs_session *s)
+{
+    if (s->fps >= MBC_ANIM_MIN_FPS && s->fps <= MBC_ANIM_MAX_FPS && s->fps != d->fps) {
+        d->fps = s->fps;
+        (void)mbc_anim_init(d->anim, mbc_anim_size(d->model.vertex_count, d->model.triangle_count),
+                            &d->model, d->fps);
+    }
+    d->has_texture = 0;
+    d->sink.texture = 0;
+    d->sink.tex_width = d->sink.tex_height = 0;
+    if (s->tex_width && s->tex_height && s->tex_width <= d->cfg.tex_width &&
+        s->tex_height <= d->cfg.tex_height &&
+        mbc_texture_init(&d->texture, d->texels, s->tex_width, s->tex_height, MBC_PIX_RGB565) == MBC_OK) {
+        uint32_t i, n = (uint32_t)s->tex_width * s->tex_height;
+        for (i = 0; i < n; i++)
+            d->texels[i] = 0xC618;    /* neutral grey until the first pieces arrive */
+        d->sink.texture = d->texels;
+        d->sink.tex_width = s->tex_width;
+        d->sink.tex_height = s->tex_height;
+    }
+    d->shape_have[0] = d->shape_have[1] = 0;
+    d->shape_count = 0;
+}
+
+/* A piece of a model update: once every piece of its generation is in,
+ * rebuild the person's rest mesh (eq 4.1) and its texture coordinates. */
+static void shape_piece(mbc_decoder *d, const mbc_bs_shape_piece *p)
+{
+    uint32_t i;
+    if (!p->applied || p->count == 0 || p->count > 64 || p->piece >= p->count)
+        return;
+    if (p->generation != d->shape_generation || p->count != d->shape_count) {
+        d->shape_generation = p->generation;
+        d->shape_count = p->count;
+        d->shape_have[0] = d->shape_have[1] = 0;
+    }
+    d->shape_iterations = p->iterations;
+    d->shape_have[p->piece / 32u] |= 1u << (p->piece % 32u);
+    for (i = 0; i < d->shape_count; i++)
+        if (!(d->shape_have[i / 32u] & (1u << (i % 32u))))
+            return;
+    if (mbc_bs_shape_build(&d->model, d->shape_ctrl_q16, d->shape_mask, d->shape_iterations,
+                           d->shape_out_q16) == MBC_OK &&
+        mbc_anim_set_rest(d->anim, d->shape_out_q16, d->model.vertex_count) == MBC_OK)
+        (void)update_uv(d, d->shape_out_q16);
+}
+
+static void on_item(void *user, const mbc_bs_item *it)
+{
+    mbc_decoder *d = (mbc_decoder *)user;
+    switch (it->kind) {
+    case MBC_BS_PACKET:
+        d->stats.lost += it->u.packet.lost;
+        break;
+    case MBC_BS_SESSION:
+        d->stats.has_session = 1;
+        if (it->u.packet.new_session || !d->sink.texture)
+            start_session(d, &it->u.session);
+        break;
+    case MBC_BS_FACE:
+        if (mbc_anim_push_face(d->anim, &it->u.face) != MBC_OK)
+            d->stats.events_dropped++;
+        break;
+    case MBC_BS_MOTION:
+        if (mbc_anim_push_motion(d->anim, &it->u.motion) != MBC_OK)
+            d->stats.events_dropped++;
+        break;
+    case MBC_BS_REFRESH:
+        (void)mbc_anim_set_state(d->anim, it->u.refresh.au_q16, it->u.refresh.au_count, &it->u.refresh.pose);
+        break;
+    case MBC_BS_SHAPE:
+        shape_piece(d, &it->u.shape);
+        break;
+    case MBC_BS_TEXTURE:
+        if (it->u.texture.applied && d->sink.texture)
+            d->has_texture = 1;
+        break;
+    default:
+        break;
+    }
+}
+
+int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model *m,
+                     const mbc_decoder_config *cfg)
+{
+    size_t part[12], off;
+    uint8_t *base = (uint8_t *)mem;
+    mbc_decoder *d;
+    mbc_render_config rc;
+    mbc_render_camera cam;
+    uint32_t i;
+    int err;
+    if (!out || !mem)
+        return MBC_EINVAL;
+    *out = 0;
+    if (!config_ok(m, cfg))
+        return MBC_EINVAL;
+    if (((uintptr_t)mem & 7u) != 0)
+        return MBC_EALIGN;
+    if (size < mbc_decoder_size(m, cfg))
+        return MBC_ESMALL;
+    layout(m, cfg, part);
+    d = (mbc_decoder *)mem;
+    d->model = *m;
+    d->cfg = *cfg;
+    d->fps = 25;
+    off = part[0];
+    d->anim = (mbc_anim *)(void *)(base + off);
+    off += part[1];
+    rc.width = cfg->width;
+    rc.height = cfg->height;
+    rc.band_lines = cfg->band_lines;
+    rc.max_vertices = m->vertex_count;
+    rc.max_triangles = m->triangle_count;
+    rc.format = cfg->format;
+    if ((err = mbc_render_init(&d->render, base + off, part[2], &rc)) != MBC_OK)
+        return err;
+    off += part[2];
+    d->parser = (mbc_bs_parser *)(void *)(base + off);
+    off += part[3];
+    d->texels = (uint16_t *)(void *)(base + off);
+    off += part[4];
+    d->uv = (uint16_t *)(void *)(base + off);
+    off += part[5];
+    d->tri_flags = base + off;
+    off += part[6];
+    d->tris = (uint16_t *)(void *)(base + off);
+    off += part[7];
+    d->eye_q16 = (mbc_q16_t *)(void *)(base + off);
+    off += part[8];
+    d->eye_normal_q14 = (int16_t *)(void *)(base + off);
+    off += part[9];
+    d->shape_ctrl_q16 = (mbc_q16_t *)(void *)(base + off);
+    off += align8((size_t)m->vertex_count * 12u);
+    d->shape_out_q16 = (mbc_q16_t *)(void *)(base + off);
+    off += align8((size_t)m->vertex_count * 12u);
+    d->shape_mask = base + off;
+    for (i = 0; i < m->triangle_count; i++)
+        mbc_model_triangle(m, i, d->tris + 3u * i);
+    if ((err = mbc_anim_init(d->anim, part[1], m, d->fps)) != MBC_OK ||
+        (err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
+        return err;
+    if ((err = mbc_render_camera_fovy(&cam, VIEW_NEAR_Q16, VIEW_FAR_Q16, VIEW_FOVY, cfg->width,
+                                      cfg->height)) != MBC_OK ||
+        (err = mbc_render_set_camera(d->render, &cam)) != MBC_OK)
+        return err;
+    for (i = 0; i < 3u * m->vertex_count; i++)
+        d->shape_ctrl_q16[i] = 0;
+    for (i = 0; i < (m->vertex_count + 7u) / 8u; i++)
+        d->shape_mask[i] = 0;
+    d->sink.emit = on_item;
+    d->sink.user = d;
+    d->sink.texture = 0;
+    d->sink.tex_width = d->sink.tex_height = 0;
+    d->sink.shape_ctrl_q16 = d->shape_ctrl_q16;
+    d->sink.shape_mask = d->shape_mask;
+    d->has_texture = 0;
+    d->shape_generation = 0;
+    d->shape_have[0] = d->shape_have[1] = 0;
+    d->shape_count = d->shape_iterations = 0;
+    {
+        mbc_decoder_stats zero = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
+        d->stats = zero;
+    }
+    if ((err = update_uv(d, mbc_anim_positions(d->anim))) != MBC_OK)
+        return err;
+    *out = d;
+    return MBC_OK;
+}
+
+int mbc_decoder_set_texture(mbc_decoder *d, const uint16_t *rgb565, unsigned w, unsigned h)
+{
+    uint32_t i;
+    if (!d || !rgb565 || w > d->cfg.tex_width || h > d->cfg.tex_height ||
+        mbc_texture_init(&d->texture, d->texels, w, h, MBC_PIX_RGB565) != MBC_OK)
+        return MBC_EINVAL;
+    for (i = 0; i < (uint32_t)w * h; i++)
+        d->texels[i] = rgb565[i];
+    d->has_texture = 1;
+    return MBC_OK;
+}
+
+mbc_anim *mbc_decoder_anim(mbc_decoder *d) { return d ? d->anim : 0; }
+
+int mbc_decoder_feed(mbc_decoder *d, const uint8_t *packet, size_t len)
+{
+    int err;
+    if (!d || !packet)
+        return MBC_EINVAL;
+    err = mbc_bs_parse_packet(d->parser, packet, len, &d->sink);
+    if (err == MBC_OK) {
+        d->stats.packets++;
+        d->stats.bytes += (uint32_t)len;
+        d->stats.tex_pieces = (uint16_t)mbc_bs_parser_tex_pieces(d->parser);
+    } else {
+        d->stats.rejected++;
+        d->stats.last_error = err;
+    }
+    return err;
+}
+
+void mbc_decoder_advance(mbc_decoder *d)
+{
+    mbc_anim_step(d->anim);
+    mbc_anim_deform(d->anim);
+    d->stats.frames++;
+}
+
+int mbc_decoder_set_output(mbc_decoder *d, void *buf0, void *buf1, size_t stride, int whole_frame,
+                           mbc_render_band_fn fn, void *user)
+{
+    if (!d)
+        return MBC_EINVAL;
+    return mbc_render_set_output(d->render, buf0, buf1, stride, whole_frame, fn, user);
+}
+
+/* Model -> world (the head's global motion) -> eye space, positions and
+ * normals (normals rotate without the pose's scale). */
+static void to_eye_space(mbc_decoder *d)
+{
+    static const mbc_camera camera = { { 0, 0, VIEW_DISTANCE_Q16 }, 0, 0 };
+    const mbc_q16_t *pos = mbc_anim_positions(d->anim);
+    const int16_t *nrm = mbc_anim_normals_q14(d->anim);
+    mbc_mat4 view, model, mv, rot;
+    mbc_pose pose;
+    uint32_t i;
+    mbc_anim_pose(d->anim, &pose);
+    mbc_camera_matrix(&camera, &view);
+    mbc_pose_matrix(&pose, &model);
+    mbc_mat4_mul(&view, &model, &mv);
+    pose.scale_q16 = MBC_Q16_ONE;
+    pose.translate_q16[0] = pose.translate_q16[1] = pose.translate_q16[2] = 0;
+    mbc_pose_matrix(&pose, &model);
+    mbc_mat4_mul(&view, &model, &rot);
+    for (i = 0; i < d->model.vertex_count; i++) {
+        mbc_q16_t n[3], r[3];
+        mbc_mat4_apply(&mv, pos + 3u * i, d->eye_q16 + 3u * i);
+        n[0] = nrm[3u * i];
+        n[1] = nrm[3u * i + 1u];
+        n[2] = nrm[3u * i + 2u];
+        mbc_mat4_apply_dir(&rot, n, r);       /* Q2.14 in, Q2.14 out */
+        d->eye_normal_q14[3u * i] = (int16_t)mbc_clamp32(r[0], -16384, 16384);
+        d->eye_normal_q14[3u * i + 1u] = (int16_t)mbc_clamp32(r[1], -16384, 16384);
+        d->eye_normal_q14[3u * i + 2u] = (int16_t)mbc_clamp32(r[2], -16384, 16384);
+    }
+}
+
+int mbc_decoder_render_begin(mbc_decoder *d)
+{
+    mbc_render_params p;
+    mbc_render_mesh mesh;
+    int err;
+    if (!d)
+        return MBC_EINVAL;
+    to_eye_space(d);
+    p.texture = d->has_texture ? &d->texture : 0;
+    p.flags = MBC_RENDER_LIGHT | (d->cfg.bilinear ? MBC_RENDER_BILINEAR : 0u);
+    p.clear_rgb[0] = 38;
+    p.clear_rgb[1] = 42;
+    p.clear_rgb[2] = 52;
+    p.colour_rgb[0] = 224;            /* the untextured head: a skin tone */
+    p.colour_rgb[1] = 178;
+    p.colour_rgb[2] = 150;
+    /* light from the upper left, in front of the face (towards -z in eye space) */
+    p.light_dir_q14[0] = -4681;
+    p.light_dir_q14[1] = 7022;
+    p.light_dir_q14[2] = -13652;
+    p.ambient = 96;
+    p.diffuse = 176;
+    if ((err = mbc_render_begin(d->render, &p)) != MBC_OK)
+        return err;
+    mesh.vertex_count = d->model.vertex_count;
+    mesh.triangle_count = d->model.triangle_count;
+    mesh.pos_q16 = d->eye_q16;
+    mesh.normal_q14 = d->eye_normal_q14;
+    mesh.intensity = 0;
+    mesh.uv = d->uv;
+    mesh.tris = d->tris;
+    mesh.tri_flags = d->tri_flags;
+    err = mbc_render_mesh(d->render, &mesh);
+    return err == MBC_ELIMIT ? MBC_OK : err;
+}
+
+int mbc_decoder_render(mbc_decoder *d)
+{
+    int err = mbc_decoder_render_begin(d);
+    return err != MBC_OK ? err : mbc_render_frame(d->render);
+}
+
+mbc_render *mbc_decoder_renderer(mbc_decoder *d) { return d ? d->render : 0; }
+
+void mbc_decoder_get_stats(const mbc_decoder *d, mbc_decoder_stats *s) { *s = d->stats; }
+
+uint32_t mbc_decoder_fps(const mbc_decoder *d) { return d->fps; }
