@@ -103,6 +103,31 @@ $(MODELS_OUT)/candide3_raw.mbm: $(SHARED)/data/candide3.wfm models/candide3.anim
 	$(PACK) $< --overlay models/candide3.anim.mbt -o $@ --model-id 3 --keep-duplicates
 models: $(MODEL_FILES)
 
+# ---- Demo: the README's first command --------------------------------------
+# Texture painted from the head's feature points (until the encoder exists),
+# a contact sheet rendered through the decoder, and a 10-second clip that
+# goes script -> bitstream (.mbc) -> decoder -> Y4M.
+DEMO      := $(BUILD)/demo
+DEMO_FOVY := 22
+$(DEMO)/head_texture.png: models/generic_head.mbt $(PACK_DEPS)
+	@mkdir -p $(@D)
+	cd tools && ../$(VPY) -m mbc_pack.texture ../models/generic_head.mbt -o $(abspath $@) --size 256x128
+$(DEMO)/contact_sheet.png: $(BUILD)/linux/mbc-render $(MODELS_OUT)/generic_head.mbm $(DEMO)/head_texture.png
+	$(BUILD)/linux/mbc-render $(MODELS_OUT)/generic_head.mbm --texture $(DEMO)/head_texture.png \
+	    --bilinear --fovy $(DEMO_FOVY) --sheet $@
+$(DEMO)/demo.mbc: $(BUILD)/linux/mbc-enc $(MODELS_OUT)/generic_head.mbm models/demo_10s.anim $(DEMO)/head_texture.png
+	$(BUILD)/linux/mbc-enc $(MODELS_OUT)/generic_head.mbm models/demo_10s.anim --texture $(DEMO)/head_texture.png -o $@
+$(DEMO)/demo.y4m: $(BUILD)/linux/mbc-dec $(MODELS_OUT)/generic_head.mbm $(DEMO)/demo.mbc
+	$(BUILD)/linux/mbc-dec $(MODELS_OUT)/generic_head.mbm $(DEMO)/demo.mbc --size 320x240 --bilinear \
+	    --fovy $(DEMO_FOVY) -o $@
+demo: deps
+	$(MAKE) lib models
+	$(MAKE) $(DEMO)/contact_sheet.png $(DEMO)/demo.y4m
+	@echo
+	@echo "demo: contact sheet (neutral + six expressions x SPEC 6.4 head orientations): $(abspath $(DEMO)/contact_sheet.png)"
+	@echo "demo: 10-second clip, decoded from the bitstream $(abspath $(DEMO)/demo.mbc): $(abspath $(DEMO)/demo.y4m)"
+	@echo "demo: play it with:  mpv $(abspath $(DEMO)/demo.y4m)   (or ffplay)"
+
 # ---- Tests -----------------------------------------------------------------
 deps:
 	@scripts/install-deps.sh

@@ -11,7 +11,7 @@
 #define VIEW_DISTANCE_Q16 406323      /* 6.2 */
 #define VIEW_NEAR_Q16 (4 * 65536)
 #define VIEW_FAR_Q16 (9 * 65536)
-#define VIEW_FOVY 5461                /* 30 degrees in binary angle units */
+#define VIEW_FOVY_DEG 30
 
 struct mbc_decoder {
     mbc_model model;
@@ -46,6 +46,7 @@ static int config_ok(const mbc_model *m, const mbc_decoder_config *c)
     return m && c && m->base && c->width >= 2 && c->height >= 2 && c->width <= MBC_RENDER_MAX_SIZE &&
            c->height <= MBC_RENDER_MAX_SIZE && c->band_lines >= 1 && c->band_lines <= c->height &&
            c->format <= MBC_PIX_RGB888 && c->tex_width <= MBC_BS_TEX_MAX_W &&
+           (c->fovy_deg == 0 || (c->fovy_deg >= 10 && c->fovy_deg <= 90)) &&
            c->tex_height <= MBC_BS_TEX_MAX_H && !(c->tex_width & (c->tex_width - 1u)) &&
            !(c->tex_height & (c->tex_height - 1u));
 }
@@ -234,8 +235,9 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     if ((err = mbc_anim_init(d->anim, part[1], m, d->fps)) != MBC_OK ||
         (err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
         return err;
-    if ((err = mbc_render_camera_fovy(&cam, VIEW_NEAR_Q16, VIEW_FAR_Q16, VIEW_FOVY, cfg->width,
-                                      cfg->height)) != MBC_OK ||
+    if ((err = mbc_render_camera_fovy(&cam, VIEW_NEAR_Q16, VIEW_FAR_Q16,
+                                      mbc_deg_to_angle((cfg->fovy_deg ? cfg->fovy_deg : VIEW_FOVY_DEG) * 65536),
+                                      cfg->width, cfg->height)) != MBC_OK ||
         (err = mbc_render_set_camera(d->render, &cam)) != MBC_OK)
         return err;
     for (i = 0; i < 3u * m->vertex_count; i++)

@@ -35,6 +35,8 @@ typedef struct mbc_decoder_config {
     uint8_t format;                /* output pixels: enum mbc_pixel_format */
     uint8_t bilinear;              /* 1: bilinear texture filter, 0: nearest */
     uint16_t tex_width, tex_height; /* largest texture accepted (powers of two), e.g. 256 x 128 */
+    uint8_t fovy_deg;              /* vertical field of view, 10..90 degrees (0: 30, the
+                                      shared benchmark's); the head's centre is 6.2 units away */
 } mbc_decoder_config;
 
 typedef struct mbc_decoder_stats {

@@ -23,7 +23,7 @@ static const int orientations[5][3] = { { 0, 0, 0 }, { -10, -20, 5 }, { -10, 0, 
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: mbc-render MODEL.mbm --sheet OUT.png [--texture TEX.png] [--size WxH] [--bilinear]\n"
+    fprintf(f, "usage: mbc-render MODEL.mbm --sheet OUT.png [--texture TEX.png] [--size WxH] [--bilinear] [--fovy DEG]\n"
                "Renders neutral plus every expression of the model, each at the five head\n"
                "orientations of SPEC 6.4, into one PNG contact sheet.\n");
 }
@@ -71,7 +71,7 @@ out:
 int main(int argc, char **argv)
 {
     const char *model_path = NULL, *sheet = NULL, *tex_path = NULL;
-    mbc_decoder_config cfg = { 176, 144, 144, MBC_PIX_RGB888, 0, MAX_TEX_W, MAX_TEX_H };
+    mbc_decoder_config cfg = { 176, 144, 144, MBC_PIX_RGB888, 0, MAX_TEX_W, MAX_TEX_H, 0 };
     unsigned w = 176, h = 144, tw = 0, th = 0, rows, r, c, y;
     uint16_t *tex = NULL;
     uint8_t *model_buf = NULL, *cell = NULL, *out = NULL;
@@ -92,6 +92,13 @@ int main(int argc, char **argv)
             }
         } else if (!strcmp(argv[i], "--bilinear")) {
             cfg.bilinear = 1;
+        } else if (!strcmp(argv[i], "--fovy") && i + 1 < argc) {
+            long v;
+            if (host_parse_long(argv[++i], 10, 90, &v) != 0) {
+                fprintf(stderr, "--fovy needs 10..90 degrees\n");
+                return 2;
+            }
+            cfg.fovy_deg = (uint8_t)v;
         } else if (argv[i][0] != '-' && !model_path) {
             model_path = argv[i];
         } else {
