@@ -32,7 +32,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from typing import Dict, List, Optional, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -260,8 +260,11 @@ class Painter:
     def __init__(self, model: Model):
         self.centre = _centre(model)
         self.fp = {k: model.vertices[i] for k, i in model.feature_points.items()}
-        lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
-        self.scale = float(hi[1] - lo[1]) / 2.0     # ~1 for the generic head
+        # lengths below are for a head 2 units from chin to crown
+        if self.has("chin", "crown"):
+            self.scale = float(np.linalg.norm(self.fp["crown"] - self.fp["chin"])) / 2.0
+        else:
+            self.scale = float(np.ptp(model.vertices[:, 1])) / 2.5   # the head and some neck
         self.soft = 0.008 * self.scale               # width of a soft edge
 
     def has(self, *names: str) -> bool:
@@ -326,24 +329,27 @@ class Painter:
         a_ear, a_tragus = az(ear_top), az(tragus)
         # (azimuth in degrees from the face, hairline height) round to the nape
         knots = np.array([
-            (0.0, brow[1] + 0.95 * third),
-            (30.0, brow[1] + 0.88 * third),
-            (a_tragus - 16.0, brow_out[1] + 0.45 * third),   # temple
-            (a_tragus - 5.0, tragus[1]),                      # sideburn
-            (a_tragus + 2.0, ear_top[1] + 0.06 * sc),         # over the ear
+            (0.0, brow[1] + 0.9 * third),
+            (30.0, brow[1] + 0.82 * third),
+            (50.0, brow[1] + 0.6 * third),
+            (a_tragus - 22.0, brow_out[1] + 0.3 * third),    # temple
+            (a_tragus - 14.0, tragus[1] + 0.04 * sc),         # sideburn, down to
+            (a_tragus - 3.0, tragus[1] + 0.04 * sc),          # the tragus
+            (a_tragus + 4.0, ear_top[1] + 0.06 * sc),         # over the ear
             (a_ear + 25.0, ear_top[1] + 0.02 * sc),
             (a_ear + 50.0, lobe[1]),
             (180.0, lobe[1] - 0.10 * sc),                     # nape
         ])
         a = az(p)
-        line = np.interp(a, knots[:, 0], knots[:, 1])
+        # averaging over a few degrees rounds the corners between the knots
+        line = np.mean([np.interp(a + k, knots[:, 0], knots[:, 1]) for k in (-2, -1, 0, 1, 2)], axis=0)
         # an uneven edge reads as hair, a straight one as a cap
         rad = np.radians(a)
-        line += sc * (0.008 * np.sin(rad * 37.0) + 0.006 * np.sin(rad * 89.0 + 1.0))
-        alpha = _smooth(p[:, 1] - line, 0.04 * sc)
+        line += sc * (0.006 * np.sin(rad * 37.0) + 0.004 * np.sin(rad * 89.0 + 1.0))
+        alpha = _smooth(p[:, 1] - line, 0.05 * sc)
         # faint strands running down from the crown
         strand = (np.sin(rad * 140.0 + 3.0 * p[:, 1] / sc) + 0.6 * np.sin(rad * 317.0)) / 1.6
-        _mix(col, HAIR * (1.0 + 0.12 * strand[:, None]), alpha)
+        _mix(col, HAIR * (1.0 + 0.1 * strand[:, None]), alpha)
 
     # -- eyebrows: dark tapering arcs through inner, mid and outer points ----
     def brow(self, p, col, s):
@@ -353,7 +359,7 @@ class Painter:
         if p is None:
             return f[1], np.linalg.norm(f[2] - f[0]) + 0.05 * self.scale
         d, frac = _dist_to_polyline(p, _curve(*f))
-        half = self.scale * (0.030 - 0.016 * frac ** 1.5)       # thick inner end
+        half = self.scale * (0.036 - 0.02 * frac ** 1.5)       # thick inner end
         _mix(col, BROW, 0.92 * _smooth(half - d, 1.4 * self.soft))
 
     # -- eyes: almond of sclera between the corners, iris, pupil, lid lines ---
@@ -420,9 +426,13 @@ class Painter:
         _mix(col, np.where((y > seam)[:, None], LIP_TOP, LIP_BOTTOM), 0.85 * lip * near)
         line = _smooth(0.006 * self.scale - np.abs(y - seam), 0.8 * self.soft) * (np.abs(x) < 1.02 * a)
         _mix(col, MOUTH_LINE, 0.9 * line * near)
-        # the mouth pocket: surface well behind the lips, inside their outline
-        pocket = (z < -0.06 * self.scale) & (z > -0.8 * a) & (np.abs(x) < a) & (y < upper) & (y > lower)
-        _mix(col, MOUTH_INSIDE, pocket.astype(np.float64))
+        # the mouth pocket: surface well behind the lips (whose depth falls from
+        # the midline to the corners), inside their outline. It is what shows
+        # through the slit between the lips, and when the jaw opens.
+        zmid = (fr.local(top[None])[2][0] + fr.local(bot[None])[2][0]) / 2
+        behind = zmid * (1 - xa ** 2) - z - 0.035 * self.scale
+        inside = (np.abs(x) < a) & (y < upper) & (y > lower) & (z > -a)
+        _mix(col, MOUTH_INSIDE, _smooth(behind, 0.02 * self.scale) * inside)
 
     # -- nose: darker nostrils --------------------------------------------------
     def nostril(self, p, col, s):
@@ -434,20 +444,27 @@ class Painter:
         r = np.linalg.norm(p - f[0], axis=1) / (0.03 * self.scale)
         _mix(col, NOSTRIL, 0.9 * _smooth(1 - r, 0.6))
 
-    # -- ears: redder, with a darker bowl behind the tragus -------------------
+    # -- ears: an oval through top, lobe and tragus, redder, with a darker
+    # hollow inside the rim and a dark bowl (concha) in front of the middle
     def ear(self, p, col, s):
         f = self._get([f"ear_top_{s}", f"ear_tragus_{s}", f"ear_lobe_{s}"])
         if not f:
             return None
         top, tragus, lobe = f
-        length = np.linalg.norm(top - lobe)
+        mid = (top + lobe) / 2
+        a = np.linalg.norm(top - lobe) / 2
         if p is None:
-            return (top + lobe) / 2, 1.2 * length
-        d, _ = _dist_to_polyline(p, np.stack([top, lobe]))
-        _mix(col, SKIN_RED, 0.4 * _smooth(0.4 * length - d, 0.2 * length))
-        bowl = tragus + 0.45 * ((top + lobe) / 2 - tragus)
-        r = np.linalg.norm(p - bowl, axis=1) / (0.22 * length)
-        _mix(col, EAR_INNER, 0.7 * _smooth(1 - r, 0.8))
+            return mid, 1.3 * a
+        fr = _Frame(mid, top - lobe, tragus - mid)     # e1 up the ear, e2 forward
+        x, y, z = fr.local(p)
+        b = fr.local(tragus[None])[1][0]
+        b = np.where(y > 0, b, 1.3 * b)                 # wider behind the middle
+        rho = np.hypot(x / a, y / b)
+        ear = SKIN + (SKIN_RED - SKIN) * 0.45
+        ear = ear + (EAR_INNER - ear) * (0.5 * np.exp(-((rho - 0.72) / 0.12) ** 2))[:, None]
+        bowl = np.hypot((x + 0.1 * a) / (0.45 * a), (y - 0.2 * b) / (0.5 * b))
+        ear = ear + (EAR_INNER * 0.8 - ear) * _smooth(1 - bowl, 0.5)[:, None]
+        _mix(col, ear, _smooth(1.12 - rho, 0.15) * (np.abs(z) < a))   # a margin: no hair on the rim
 
 
 def make_texture(model: Model, width: int, height: int, supersample: int = 2) -> np.ndarray:
@@ -499,9 +516,10 @@ def render(model: Model, tex: np.ndarray, yaw_deg: float = 0.0, pitch_deg: float
     c = _centre(model)
     rot = _rotation(yaw_deg, pitch_deg)
     q = (model.vertices - c) @ rot.T
-    half = 1.15 * np.abs(q[:, :2]).max()
-    sx = (q[:, 0] / half + 1) * size / 2                 # viewer looks along -z
-    sy = (1 - q[:, 1] / half) * size / 2
+    lo, hi = q[:, :2].min(axis=0), q[:, :2].max(axis=0)
+    mid, half = (lo + hi) / 2, 0.54 * (hi - lo).max()    # the model fills the frame
+    sx = ((q[:, 0] - mid[0]) / half + 1) * size / 2      # viewer looks along -z
+    sy = (1 - (q[:, 1] - mid[1]) / half) * size / 2
     tri = model.triangles
     x, y = sx[tri], sy[tri]
     # back faces (clockwise on screen, whose y runs down) are dropped
@@ -605,11 +623,15 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 1
     tex = make_texture(model, *args.size, supersample=max(1, args.supersample))
     stem, ext = os.path.splitext(args.output)
-    write_image(args.output, tex, ppm=ext.lower() == ".ppm")
-    if args.ppm and ext.lower() != ".ppm":
-        write_image(stem + ".ppm", tex, ppm=True)
-    if args.preview:
-        write_image(args.preview, preview(model, tex))
+    try:
+        write_image(args.output, tex, ppm=ext.lower() == ".ppm")
+        if args.ppm and ext.lower() != ".ppm":
+            write_image(stem + ".ppm", tex, ppm=True)
+        if args.preview:
+            write_image(args.preview, preview(model, tex))
+    except OSError as e:
+        print(f"texture: error: {e}", file=sys.stderr)
+        return 1
     missing = [n for n in ("nose_tip", "eye_top_l", "mouth_l", "crown") if n not in model.feature_points]
     if missing:
         print(f"texture: warning: no feature point {', '.join(missing)}; those regions are skin",
