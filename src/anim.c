@@ -32,32 +32,6 @@ static void cache_aus(mbc_anim *a)
     }
 }
 
-/* Normal accumulation shift: the largest face cross product, with margin for
- * deformation (edges up to 4x), times the largest valence must fit int32. */
-static void choose_normal_shift(mbc_anim *a)
-{
-    const mbc_q16_t *p = anim_rest(a);
-    uint64_t max_e = 1, cross;
-    uint32_t t, k, sh = 0;
-    for (t = 0; t < a->model.triangle_count; t++) {
-        uint16_t v[3];
-        mbc_model_triangle(&a->model, t, v);
-        for (k = 0; k < 3; k++) {
-            uint32_t i = v[k], j = v[(k + 1) % 3], c;
-            for (c = 0; c < 3; c++) {
-                int64_t d = (int64_t)p[3 * i + c] - p[3 * j + c];
-                uint64_t ad = (uint64_t)(d < 0 ? -d : d);
-                max_e = ad > max_e ? ad : max_e;
-            }
-        }
-    }
-    /* |cross| <= 2 (4 * sqrt(3) max_e)^2 < 100 max_e^2; up to 64 faces a vertex */
-    cross = 100u * max_e * max_e;
-    while ((cross >> sh) > ((uint64_t)1 << 24))
-        sh++;
-    a->normal_shift = sh;
-}
-
 int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
 {
     uint32_t i;
@@ -69,7 +43,7 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
     for (i = 0; i < m->vertex_count; i++) {
         uint32_t first, count;
         mbc_model_neighbours(m, i, &first, &count);
-        if (count > ANIM_MAX_VALENCE)      /* normal sums must fit int32 */
+        if (count > ANIM_MAX_VALENCE)      /* normal sums must fit int64 */
             return MBC_ELIMIT;
     }
     if (size < mbc_anim_size(m->vertex_count, m->triangle_count))
@@ -106,7 +80,6 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
     for (i = 0; i < ANIM_CHANNELS; i++)
         a->chan[i].active = 0;
     cache_aus(a);
-    choose_normal_shift(a);
     mbc_anim_deform(a);
     return MBC_OK;
 }
@@ -122,7 +95,6 @@ int mbc_anim_set_rest(mbc_anim *a, const mbc_q16_t *xyz_q16, uint32_t vertex_cou
     for (i = 0; i < 3 * vertex_count; i++)
         anim_rest(a)[i] = xyz_q16[i];
     cache_aus(a);
-    choose_normal_shift(a);
     mbc_anim_deform(a);
     return MBC_OK;
 }
@@ -282,10 +254,11 @@ static void start_motion_events(mbc_anim *a, uint32_t now)
     while (a->motion_len) {
         const mbc_motion_event *e = &a->motion_q[a->motion_head];
         uint32_t s = start_frame(a, e->start_ms), c;
-        if (s >= now)
+        /* a motion shows its `from` at its start frame (a late one: now) */
+        if (s > now)
             break;
-        if (s < now - 1)
-            s = now - 1;
+        if (s < now)
+            s = now;
         for (c = 0; c < ANIM_CHANNELS; c++) {
             anim_channel *ch = &a->chan[c];
             if (!(e->mask & channel_mask[c]))

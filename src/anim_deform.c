@@ -84,31 +84,24 @@ static void apply_jaw(mbc_anim *a)
     }
 }
 
-/* Face cross products are clamped to +-2^24 (the normal shift chosen at init
- * keeps real ones below that), so sums over up to 127 faces fit int32
- * (mbc_anim_init refuses vertices with more neighbours). */
-#define NORMAL_FACE_MAX (1 << 24)
-
-static int32_t clamp_face(int64_t v)
+/* Unit vector of (x, y, z) in Q2.14: the vector is scaled to below 2^15
+ * first, so that the length and the divisions stay in 32 bits (SDIV on
+ * Cortex-M) while keeping 15 significant bits of the largest component. */
+static void normalise_q14(int64_t x64, int64_t y64, int64_t z64, int16_t *out)
 {
-    return v > NORMAL_FACE_MAX ? NORMAL_FACE_MAX : v < -NORMAL_FACE_MAX ? -NORMAL_FACE_MAX : (int32_t)v;
-}
-
-/* Unit vector of (x, y, z) in Q2.14: scale the vector to below 2^15 first
- * so that the length and the divisions stay in 32 bits (SDIV on Cortex-M). */
-static void normalise_q14(int32_t x, int32_t y, int32_t z, int16_t *out)
-{
-    uint32_t m = mbc_uabs32(x) | mbc_uabs32(y) | mbc_uabs32(z), len;
+    uint64_t m = (uint64_t)(x64 < 0 ? -x64 : x64) | (uint64_t)(y64 < 0 ? -y64 : y64) |
+                 (uint64_t)(z64 < 0 ? -z64 : z64);
+    int32_t x, y, z;
+    uint32_t len;
     int sh = 0;
     while ((m >> sh) >= 32768u)
         sh++;
-    x >>= sh;
-    y >>= sh;
-    z >>= sh;
+    x = (int32_t)(x64 >> sh);
+    y = (int32_t)(y64 >> sh);
+    z = (int32_t)(z64 >> sh);
     len = mbc_isqrt32((uint32_t)(x * x) + (uint32_t)(y * y) + (uint32_t)(z * z));
     if (len == 0) {
-        out[0] = out[1] = 0;
-        out[2] = 0;
+        out[0] = out[1] = out[2] = 0;
         return;
     }
     out[0] = (int16_t)((x * 16384 + (x >= 0 ? 1 : -1) * (int32_t)(len / 2)) / (int32_t)len);
@@ -117,31 +110,32 @@ static void normalise_q14(int32_t x, int32_t y, int32_t z, int16_t *out)
 }
 
 /* Vertex normal = normalised sum of the adjacent faces' cross products
- * (area-weighted), to Q2.14. */
+ * (area-weighted), to Q2.14. The sums are exact: |coordinates| < 2^24
+ * (model limit) gives products below 2^51, and at most ANIM_MAX_VALENCE
+ * faces a vertex keeps the sum inside int64. */
 static void compute_normals(mbc_anim *a)
 {
     const mbc_q16_t *p = anim_pos(a);
-    int32_t *acc = anim_nacc(a);
+    int64_t *acc = anim_nacc(a);
     int16_t *n = anim_norm(a);
-    uint32_t i, t, sh = a->normal_shift;
+    uint32_t i, t;
     for (i = 0; i < 3 * a->vertex_count; i++)
         acc[i] = 0;
     for (t = 0; t < a->model.triangle_count; t++) {
         uint16_t v[3];
         const mbc_q16_t *p0, *p1, *p2;
-        int64_t e1x, e1y, e1z, e2x, e2y, e2z;
-        int32_t cx, cy, cz;
+        int64_t e1x, e1y, e1z, e2x, e2y, e2z, cx, cy, cz;
         mbc_model_triangle(&a->model, t, v);
         p0 = p + 3u * v[0];
         p1 = p + 3u * v[1];
         p2 = p + 3u * v[2];
         e1x = (int64_t)p1[0] - p0[0]; e1y = (int64_t)p1[1] - p0[1]; e1z = (int64_t)p1[2] - p0[2];
         e2x = (int64_t)p2[0] - p0[0]; e2y = (int64_t)p2[1] - p0[1]; e2z = (int64_t)p2[2] - p0[2];
-        cx = clamp_face((e1y * e2z - e1z * e2y) >> sh);
-        cy = clamp_face((e1z * e2x - e1x * e2z) >> sh);
-        cz = clamp_face((e1x * e2y - e1y * e2x) >> sh);
+        cx = e1y * e2z - e1z * e2y;
+        cy = e1z * e2x - e1x * e2z;
+        cz = e1x * e2y - e1y * e2x;
         for (i = 0; i < 3; i++) {
-            int32_t *q = acc + 3u * v[i];
+            int64_t *q = acc + 3u * v[i];
             q[0] += cx;
             q[1] += cy;
             q[2] += cz;

@@ -6,10 +6,11 @@
 
 #include "mbc/anim.h"
 
-/* Per vertex: rest xyz, deformed xyz, normal accumulator xyz (int32), normal xyz (int16). */
-#define ANIM_BYTES_PER_VERTEX (3 * 4 + 3 * 4 + 3 * 4 + 3 * 2)
+/* Per vertex: normal accumulator xyz (int64: exact sums of face cross
+ * products), rest xyz, deformed xyz (int32), normal xyz (int16). */
+#define ANIM_BYTES_PER_VERTEX (3 * 8 + 3 * 4 + 3 * 4 + 3 * 2)
 #define ANIM_CHANNELS 7
-#define ANIM_MAX_VALENCE 120      /* neighbours of a vertex (faces around it) */           /* rot x, y, z, translate x, y, z, scale */
+#define ANIM_MAX_VALENCE 120      /* neighbours of a vertex (faces around it): sums fit int64 */           /* rot x, y, z, translate x, y, z, scale */
 
 typedef struct anim_au {
     mbc_q16_t cur_q16, dst_q16;   /* extension, percent Q16.16 */
@@ -31,22 +32,25 @@ struct mbc_anim {
     mbc_jaw_info jaw;
     int32_t jaw_au;               /* -1: no jaw */
     uint32_t fps, frame, vertex_count, au_count;
-    uint32_t rest_return_frames, face_busy_until, resting, normal_shift;
+    uint32_t rest_return_frames, face_busy_until, resting;
     anim_au au[MBC_MODEL_MAX_AUS];
     mbc_face_event face_q[MBC_ANIM_QUEUE_LEN];
     mbc_motion_event motion_q[MBC_ANIM_QUEUE_LEN];
     uint8_t face_head, face_len, motion_head, motion_len;
     anim_channel chan[ANIM_CHANNELS];
     mbc_pose pose;
-    int32_t vertex_data[1];       /* start of the per-vertex arrays */
+    int64_t vertex_data[1];       /* start of the per-vertex arrays (8-byte aligned) */
 };
 
-static inline mbc_q16_t *anim_rest(mbc_anim *a) { return a->vertex_data; }
-static inline mbc_q16_t *anim_pos(mbc_anim *a) { return a->vertex_data + 3 * a->vertex_count; }
-static inline int32_t *anim_nacc(mbc_anim *a) { return a->vertex_data + 6 * a->vertex_count; }
+static inline int64_t *anim_nacc(mbc_anim *a) { return a->vertex_data; }
+static inline mbc_q16_t *anim_rest(mbc_anim *a)
+{
+    return (mbc_q16_t *)(void *)(a->vertex_data + 3 * a->vertex_count);
+}
+static inline mbc_q16_t *anim_pos(mbc_anim *a) { return anim_rest(a) + 3 * a->vertex_count; }
 static inline int16_t *anim_norm(mbc_anim *a)
 {
-    return (int16_t *)(void *)(a->vertex_data + 9 * a->vertex_count);
+    return (int16_t *)(void *)(anim_pos(a) + 3 * a->vertex_count);
 }
 
 #endif

@@ -119,9 +119,10 @@ void mbc_camera_matrix(const mbc_camera *c, mbc_mat4 *m)
 int mbc_persp_init(mbc_persp *p, mbc_q16_t d_q16, mbc_q16_t f_q16, mbc_q16_t hx_q16,
                    mbc_q16_t hy_q16, int32_t width, int32_t height)
 {
-    /* F <= 4096 units keeps 65535 * 65536 * F inside int64 */
+    /* F <= 4096 units and F / (F - D) <= 256 keep the depth arithmetic in int64 */
     if (!p || d_q16 <= 0 || f_q16 <= d_q16 || f_q16 > 4096 * 65536 || hx_q16 <= 0 || hy_q16 <= 0 ||
-        width < 1 || width > 4096 || height < 1 || height > 4096)
+        width < 1 || width > 4096 || height < 1 || height > 4096 ||
+        (int64_t)f_q16 > 256 * ((int64_t)f_q16 - d_q16))
         return MBC_EINVAL;
     p->d_q16 = d_q16;
     p->f_q16 = f_q16;
@@ -132,20 +133,20 @@ int mbc_persp_init(mbc_persp *p, mbc_q16_t d_q16, mbc_q16_t f_q16, mbc_q16_t hx_
     /* D * width / (2 h_x): pixels per unit of x_E / z_E (Q16.16, rounded) */
     p->kx_q16 = mbc_sat32(((int64_t)d_q16 * width * 65536 + hx_q16) / (2 * (int64_t)hx_q16));
     p->ky_q16 = mbc_sat32(((int64_t)d_q16 * height * 65536 + hy_q16) / (2 * (int64_t)hy_q16));
-    /* 65535 F / (F - D) in Q16.16 */
-    p->zk_q16 = mbc_sat32(((int64_t)65535 * 65536 * f_q16 + (f_q16 - d_q16) / 2) / (f_q16 - d_q16));
+    /* F / (F - D) in Q16.16 */
+    p->zk_q16 = mbc_sat32(((int64_t)f_q16 * 65536 + (f_q16 - d_q16) / 2) / (f_q16 - d_q16));
     return MBC_OK;
 }
 
 int mbc_persp_init_fovy(mbc_persp *p, mbc_q16_t d_q16, mbc_q16_t f_q16, mbc_angle_t fovy,
                         int32_t width, int32_t height)
 {
-    mbc_q30_t s, c;
-    int64_t hy;
+    int64_t s, c, hy;
     if (fovy <= 0 || fovy >= MBC_ANGLE_HALF || height < 1)
         return MBC_EINVAL;
-    s = mbc_sin_q30(fovy / 2);
-    c = mbc_cos_q30(fovy / 2);
+    /* tan(a / 2) = sin a / (1 + cos a): no halving of the angle, no rounding there */
+    s = mbc_sin_q30(fovy);
+    c = ((int64_t)1 << 30) + mbc_cos_q30(fovy);
     hy = ((int64_t)d_q16 * s + c / 2) / c;                 /* D tan(fovy / 2) */
     return mbc_persp_init(p, d_q16, f_q16, mbc_sat32((hy * width + height / 2) / height),
                           mbc_sat32(hy), width, height);
@@ -171,8 +172,9 @@ int mbc_project(const mbc_persp *p, const mbc_q16_t eye_q16[3], mbc_q16_t *x_px_
         *z16 = 65535;
         return MBC_OK;
     }
-    z = div_round((int64_t)p->zk_q16 * (ze - p->d_q16), ze);
-    z = (z + 32768) >> 16;
-    *z16 = (uint16_t)(z > 65535 ? 65535 : z);
+    z = div_round((ze - p->d_q16) << 30, ze);               /* 1 - D / z_E, Q30 */
+    z = mbc_shr_round64(z * p->zk_q16, 16);                  /* z_S, Q30 */
+    z = mbc_shr_round64(z * 65535, 30);
+    *z16 = (uint16_t)(z > 65535 ? 65535 : z < 0 ? 0 : z);
     return MBC_OK;
 }

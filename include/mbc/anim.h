@@ -76,7 +76,7 @@ typedef struct mbc_motion_event {
  * max_triangles triangles (0 when too large). */
 size_t mbc_anim_size(uint32_t max_vertices, uint32_t max_triangles);
 /* Set up the engine in caller memory `a` (size bytes from mbc_anim_size,
- * aligned for int32_t) for model m at fps frames per second; the rest mesh
+ * 8-byte aligned) for model m at fps frames per second; the rest mesh
  * is the model's. The model must stay loaded while the engine is used.
  * Errors: MBC_EINVAL (NULL, fps outside 5..60), MBC_ESMALL, MBC_ELIMIT. */
 int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps);

@@ -48,7 +48,7 @@ typedef struct mbc_persp {
     mbc_q16_t d_q16, f_q16, hx_q16, hy_q16;
     int32_t width, height;
     mbc_q16_t kx_q16, ky_q16; /* pixels per unit of x_E / z_E: D width / (2 h_x), D height / (2 h_y) */
-    mbc_q16_t zk_q16;         /* 65535 F / (F - D), for z_S */
+    mbc_q16_t zk_q16;         /* F / (F - D), for z_S (at most 256) */
 } mbc_persp;
 
 void mbc_mat4_identity(mbc_mat4 *m);
@@ -70,8 +70,8 @@ void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m);
 /* Viewing matrix: world -> left-handed eye space (flip z) of a camera. */
 void mbc_camera_matrix(const mbc_camera *c, mbc_mat4 *m);
 
-/* MBC_OK, or MBC_EINVAL unless 0 < D < F <= 4096 units, h_x, h_y > 0,
- * 1 <= width, height <= 4096. */
+/* MBC_OK, or MBC_EINVAL unless 0 < D < F <= 4096 units, F / (F - D) <= 256,
+ * h_x, h_y > 0, 1 <= width, height <= 4096. */
 int mbc_persp_init(mbc_persp *p, mbc_q16_t d_q16, mbc_q16_t f_q16, mbc_q16_t hx_q16,
                    mbc_q16_t hy_q16, int32_t width, int32_t height);
 /* Window half-sizes of a vertical field of view: h_y = D tan(fovy / 2),

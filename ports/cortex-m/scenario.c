@@ -8,8 +8,8 @@
 #include "crc32.h"
 #include "generic_head_model.h"
 
-#define FW_ANIM_BYTES 32768u
-static uint32_t anim_mem[FW_ANIM_BYTES / 4];
+#define FW_ANIM_BYTES 40960u
+static uint64_t anim_mem[FW_ANIM_BYTES / 8];   /* 8-byte aligned */
 
 /* CRC over the deformed positions and normals, little-endian bytes. */
 static uint32_t frame_crc(const mbc_anim *a, uint32_t nv)
