@@ -7,7 +7,8 @@ set -eu
 PKGS="build-essential pkg-config python3 python3-venv python3-pip clang llvm \
 libclang-rt-14-dev valgrind libcmocka-dev libpng-dev libosmesa6-dev \
 gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm qemu-user \
-gcc-arm-linux-gnueabihf libc6-dev-armhf-cross"
+gcc-arm-linux-gnueabihf libc6-dev-armhf-cross \
+libusb-1.0-0-dev libgpiod-dev gpiod libsdl2-dev xvfb x11-apps imagemagick"
 # Extra packages a caller can ask for (cross builds, ports), e.g. MBC_EXTRA_PKGS="qemu-user".
 PKGS="$PKGS ${MBC_EXTRA_PKGS:-}"
 
