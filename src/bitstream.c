@@ -1,0 +1,368 @@
+/* Bitstream parser: session and sequence state, and the two passes over a
+ * packet's payload (docs/bitstream.md "Receiver behaviour"): pass 1
+ * decodes and checks everything and changes nothing; only when it succeeds
+ * does pass 2 decode again, emit the items and write texture / shape data.
+ * Decoding is deterministic, so pass 2 sees exactly what pass 1 checked. */
+#include <string.h>
+
+#include "mbc/bitstream.h"
+#include "mbc/error.h"
+#include "bs_quant.h"
+#include "bs_syntax.h"
+#include "bs_texture.h"
+#include "packet.h"
+
+#define PARSER_MAGIC 0x4D425350u   /* "MBSP": set by init */
+#define TRY(x) do { int rc_ = (x); if (rc_ < 0) return rc_; } while (0)
+
+struct mbc_bs_parser {
+    uint32_t magic;
+    mbc_model model;
+    uint8_t have_session, have_seq;
+    uint16_t last_seq;
+    uint8_t session_raw[MBC_BS_SESSION_SIZE];
+    mbc_bs_session sess;
+    bs_limits lim;
+    /* what the sink holds: model update and texture pieces */
+    int16_t shape_gen, tex_gen;         /* -1: nothing yet */
+    uint64_t shape_have;                /* bit per piece */
+    uint32_t tex_count;
+    uint8_t tex_have[(MBC_BS_TEX_MAX_PIECES + 7) / 8];
+    /* working memory of one packet (kept here, not on the stack) */
+    mbc_bs_session pk_sess;
+    bs_limits pk_lim;
+    bs_coder coder;
+    bs_rdio rdio;
+    mbc_bs_item item;
+    int32_t rec[16][3];
+};
+
+/* One run over a payload: with apply == 0 (pass 1) it only checks. */
+typedef struct run_ctx {
+    mbc_bs_parser *p;
+    const mbc_bs_session *s;
+    const bs_limits *lim;
+    const mbc_bs_sink *sink;            /* NULL in pass 1 */
+    uint32_t controls;                  /* shape controls so far (limit per packet) */
+} run_ctx;
+
+size_t mbc_bs_parser_size(void)
+{
+    return sizeof(mbc_bs_parser);
+}
+
+int mbc_bs_parser_init(mbc_bs_parser *p, size_t size, const mbc_model *m)
+{
+    if (!p || !m || !m->base)
+        return MBC_EINVAL;
+    if (size < sizeof(*p))
+        return MBC_ESMALL;
+    memset(p, 0, sizeof(*p));
+    p->magic = PARSER_MAGIC;
+    p->model = *m;
+    p->shape_gen = p->tex_gen = -1;
+    return MBC_OK;
+}
+
+int mbc_bs_parser_session(const mbc_bs_parser *p, mbc_bs_session *s)
+{
+    if (!p || !s || p->magic != PARSER_MAGIC)
+        return MBC_EINVAL;
+    if (!p->have_session)
+        return MBC_ESTATE;
+    *s = p->sess;
+    return MBC_OK;
+}
+
+uint32_t mbc_bs_parser_tex_pieces(const mbc_bs_parser *p)
+{
+    return p && p->magic == PARSER_MAGIC ? p->tex_count : 0;
+}
+
+static void emit(run_ctx *r, int kind, uint32_t tick)
+{
+    r->p->item.kind = kind;
+    r->p->item.tick = tick;
+    if (r->sink->emit)
+        r->sink->emit(r->sink->user, &r->p->item);
+}
+
+static int bit_get(const uint8_t *map, uint32_t i) { return (map[i >> 3] >> (i & 7u)) & 1; }
+static void bit_set(uint8_t *map, uint32_t i) { map[i >> 3] = (uint8_t)(map[i >> 3] | (1u << (i & 7u))); }
+
+static int do_face(run_ctx *r, int fep)
+{
+    bs_face_q e;
+    mbc_face_event *f = &r->p->item.u.face;
+    mbc_q16_t v;
+    TRY(fep ? bs_seg_fep(&r->p->rdio.io, &r->p->coder, r->lim, &e)
+            : bs_seg_au(&r->p->rdio.io, &r->p->coder, r->lim, &e));
+    TRY(fep ? bs_deq_fep(r->s, e.q, &v) : bs_deq_au(r->s, e.q, &v));
+    if (!r->sink)
+        return MBC_OK;
+    memset(f, 0, sizeof(*f));
+    f->start_ms = bs_ticks_to_ms(e.tick, r->s->fps);
+    f->duration_ms = bs_ticks_to_ms(e.dur, r->s->fps);
+    f->hold_ms = bs_ticks_to_ms(e.hold, r->s->fps);
+    f->kind = fep ? MBC_FACE_FEP : MBC_FACE_AU;
+    f->index = (uint16_t)e.index;
+    f->value_q16 = v;
+    emit(r, MBC_BS_FACE, e.tick);
+    return MBC_OK;
+}
+
+static int do_motion(run_ctx *r)
+{
+    bs_motion_q e;
+    mbc_motion_event *m = &r->p->item.u.motion;
+    mbc_pose from, to;
+    unsigned c;
+    int32_t v;
+    TRY(bs_seg_motion(&r->p->rdio.io, &r->p->coder, r->lim, &e));
+    mbc_pose_identity(&from);
+    mbc_pose_identity(&to);
+    for (c = 0; c < BS_CHANNELS; c++) {
+        if (!(e.mask & bs_channel_bit(c)))
+            continue;
+        TRY(bs_deq_channel(r->s, c, e.from[c], &v));
+        bs_pose_set(&from, c, v);
+        TRY(bs_deq_channel(r->s, c, e.to[c], &v));
+        bs_pose_set(&to, c, v);
+    }
+    if (!r->sink)
+        return MBC_OK;
+    memset(m, 0, sizeof(*m));
+    m->start_ms = bs_ticks_to_ms(e.tick, r->s->fps);
+    m->duration_ms = bs_ticks_to_ms(e.dur, r->s->fps);
+    m->mask = e.mask;
+    m->from = from;
+    m->to = to;
+    emit(r, MBC_BS_MOTION, e.tick);
+    return MBC_OK;
+}
+
+static int do_refresh(run_ctx *r)
+{
+    bs_refresh_q q;
+    mbc_bs_refresh *f = &r->p->item.u.refresh;
+    mbc_pose pose;
+    uint32_t i;
+    int32_t v;
+    TRY(bs_seg_refresh(&r->p->rdio.io, &r->p->coder, r->lim, &q));
+    mbc_pose_identity(&pose);
+    for (i = 0; i < BS_CHANNELS; i++) {
+        TRY(bs_deq_channel(r->s, i, q.pose[i], &v));
+        bs_pose_set(&pose, i, v);
+    }
+    for (i = 0; i < r->lim->au_count; i++)
+        TRY(bs_deq_au(r->s, q.au[i], &v));
+    if (!r->sink)
+        return MBC_OK;
+    memset(f, 0, sizeof(*f));
+    f->au_count = (uint16_t)r->lim->au_count;
+    for (i = 0; i < r->lim->au_count; i++)
+        (void)bs_deq_au(r->s, q.au[i], &f->au_q16[i]);
+    f->pose = pose;
+    f->shape_generation = (uint8_t)q.shape_gen;
+    f->shape_pieces = (uint16_t)q.shape_pieces;
+    f->tex_generation = (uint8_t)q.tex_gen;
+    f->tex_pieces = (uint16_t)q.tex_pieces;
+    emit(r, MBC_BS_REFRESH, q.tick);
+    return MBC_OK;
+}
+
+static int do_shape(run_ctx *r)
+{
+    mbc_bs_parser *p = r->p;
+    bs_shape_q s;
+    uint32_t k, vertex, c;
+    int apply;
+    TRY(bs_seg_shape(&p->rdio.io, &p->coder, r->lim, &s));
+    r->controls += s.controls;
+    if (r->controls > MBC_BS_MAX_CONTROLS)
+        return MBC_ELIMIT;
+    apply = r->sink && r->sink->shape_ctrl_q16 && r->sink->shape_mask;
+    if (apply && (int32_t)s.gen != p->shape_gen) {
+        /* a new model update replaces the old one */
+        memset(r->sink->shape_mask, 0, (p->model.vertex_count + 7u) / 8u);
+        p->shape_gen = (int16_t)s.gen;
+        p->shape_have = 0;
+    }
+    for (c = 0; c < s.controls; c++) {
+        int32_t d[3];
+        TRY(bs_shape_ctrl(&p->rdio.io, &p->coder, r->lim, &vertex, d));
+        for (k = 0; k < 3; k++) {
+            int64_t x = (int64_t)d[k] * ((int64_t)1 << s.shift);
+            if (x >= MBC_MODEL_MAX_COORD_Q16 || x <= -MBC_MODEL_MAX_COORD_Q16)
+                return MBC_EVALUE;
+            d[k] = (int32_t)x;
+        }
+        if (apply) {   /* absolute values: a piece received twice changes nothing */
+            for (k = 0; k < 3; k++)
+                r->sink->shape_ctrl_q16[3u * vertex + k] = d[k];
+            bit_set(r->sink->shape_mask, vertex);
+        }
+    }
+    if (!r->sink)
+        return MBC_OK;
+    if (apply)
+        p->shape_have |= (uint64_t)1 << s.piece;
+    memset(&p->item.u.shape, 0, sizeof(p->item.u.shape));
+    p->item.u.shape.generation = (uint8_t)s.gen;
+    p->item.u.shape.iterations = (uint8_t)s.iterations;
+    p->item.u.shape.piece = (uint16_t)s.piece;
+    p->item.u.shape.count = (uint16_t)s.count;
+    p->item.u.shape.controls = (uint16_t)s.controls;
+    p->item.u.shape.applied = (uint8_t)apply;
+    emit(r, MBC_BS_SHAPE, p->coder.pred.tick);
+    return MBC_OK;
+}
+
+static int do_texture(run_ctx *r)
+{
+    mbc_bs_parser *p = r->p;
+    const mbc_bs_sink *k = r->sink;
+    bs_tex_q t;
+    bs_tex_piece g;
+    unsigned s;
+    int apply = 0;
+    TRY(bs_seg_texture(&p->rdio.io, &p->coder, r->lim, &t));
+    bs_tex_piece_geom(r->s->tex_width, r->s->tex_height, t.piece, &g);
+    if (k && k->texture && k->tex_width == r->s->tex_width && k->tex_height == r->s->tex_height) {
+        if ((int32_t)t.gen != p->tex_gen) {
+            memset(p->tex_have, 0, sizeof(p->tex_have));
+            p->tex_gen = (int16_t)t.gen;
+            p->tex_count = 0;
+        }
+        /* a piece refines its parent block: without the parent, or when
+         * it is already there (carousel repeat), it must not be written */
+        apply = !bit_get(p->tex_have, t.piece) && (g.layer == 0 || bit_get(p->tex_have, g.parent));
+    }
+    for (s = 0; s < 16; s++) {
+        int32_t q[3], pred[3];
+        TRY(bs_tex_sample(&p->rdio.io, &p->coder, g.layer, q));
+        if (apply) {
+            bs_tex_predict(&g, s, (const int32_t(*)[3])p->rec, k->texture, k->tex_width, pred);
+            bs_tex_reconstruct(pred, q, (int32_t)t.step_y, (int32_t)t.step_c, p->rec[s]);
+            bs_tex_put(&g, s, k->texture, k->tex_width, p->rec[s]);
+        }
+    }
+    if (!k)
+        return MBC_OK;
+    if (apply) {
+        bit_set(p->tex_have, t.piece);
+        p->tex_count++;
+    }
+    memset(&p->item.u.texture, 0, sizeof(p->item.u.texture));
+    p->item.u.texture.generation = (uint8_t)t.gen;
+    p->item.u.texture.layer = (uint8_t)g.layer;
+    p->item.u.texture.piece = (uint16_t)t.piece;
+    p->item.u.texture.x = (uint16_t)g.x;
+    p->item.u.texture.y = (uint16_t)g.y;
+    p->item.u.texture.size = (uint16_t)(4u * g.spacing);
+    p->item.u.texture.applied = (uint8_t)apply;
+    emit(r, MBC_BS_TEXTURE, p->coder.pred.tick);
+    return MBC_OK;
+}
+
+/* Decode the payload's segments up to END; returns the segment count. */
+static int run_payload(run_ctx *r, const bs_packet *pk)
+{
+    mbc_bs_parser *p = r->p;
+    uint32_t type, n = 0;
+    bs_rdio_init(&p->rdio, pk->payload, pk->payload_len);
+    bs_coder_init(&p->coder, pk->tick, r->lim);
+    r->controls = 0;
+    for (;;) {
+        TRY(bs_seg_type(&p->rdio.io, &p->coder, &type));
+        if (type == BS_SEG_END)
+            break;
+        if (++n > MBC_BS_MAX_SEGMENTS)
+            return MBC_ELIMIT;
+        switch (type) {
+        case BS_SEG_AU: TRY(do_face(r, 0)); break;
+        case BS_SEG_FEP: TRY(do_face(r, 1)); break;
+        case BS_SEG_MOTION: TRY(do_motion(r)); break;
+        case BS_SEG_REFRESH: TRY(do_refresh(r)); break;
+        case BS_SEG_SHAPE: TRY(do_shape(r)); break;
+        default: TRY(do_texture(r)); break;
+        }
+    }
+    /* A conforming writer's payload is never read more than 4 bytes past
+     * its end: more means the payload was cut short. */
+    if (mbc_rd_overrun(&p->rdio.rd) > 4)
+        return MBC_ETRUNC;
+    return (int)n;
+}
+
+int mbc_bs_parse_packet(mbc_bs_parser *p, const uint8_t *data, size_t len, const mbc_bs_sink *sink)
+{
+    static const mbc_bs_sink no_sink = { 0, 0, 0, 0, 0, 0, 0 };
+    bs_packet pk;
+    run_ctx r;
+    int new_session = 0, rc;
+    uint16_t lost = 0;
+    if (!p || p->magic != PARSER_MAGIC || !data)
+        return MBC_EINVAL;
+    TRY(bs_packet_parse(data, len, &pk));
+    if (pk.session) {
+        TRY(bs_session_parse(pk.session, &p->pk_sess));
+        if (p->pk_sess.model_id != p->model.model_id || p->pk_sess.model_crc != p->model.crc)
+            return MBC_EMODEL;
+        new_session = !p->have_session || memcmp(pk.session, p->session_raw, MBC_BS_SESSION_SIZE) != 0;
+    } else if (!p->have_session) {
+        return MBC_ESTATE;              /* wait for a packet with a session header */
+    }
+    if (!new_session) {
+        p->pk_sess = p->sess;
+        if (p->have_seq) {
+            /* serial-number arithmetic on 16 bits */
+            int32_t d = (int32_t)(uint16_t)(pk.seq - p->last_seq);
+            if (d >= 32768)
+                d -= 65536;
+            if (d == 0)
+                return MBC_EDUP;
+            if (d < 0)
+                return MBC_ESEQ;
+            lost = (uint16_t)(d - 1);
+        }
+    }
+    bs_limits_init(&p->pk_lim, &p->model, &p->pk_sess);
+    r.p = p;
+    r.s = &p->pk_sess;
+    r.lim = &p->pk_lim;
+    r.sink = NULL;
+    rc = run_payload(&r, &pk);          /* pass 1: check only */
+    if (rc < 0)
+        return rc;
+    /* commit */
+    if (new_session) {
+        memcpy(p->session_raw, pk.session, MBC_BS_SESSION_SIZE);
+        p->sess = p->pk_sess;
+        p->have_session = 1;
+        p->shape_gen = p->tex_gen = -1;
+        p->shape_have = 0;
+        p->tex_count = 0;
+        memset(p->tex_have, 0, sizeof(p->tex_have));
+    }
+    p->lim = p->pk_lim;
+    p->have_seq = 1;
+    p->last_seq = pk.seq;
+    /* pass 2: apply */
+    r.sink = sink ? sink : &no_sink;
+    memset(&p->item, 0, sizeof(p->item));
+    p->item.u.packet.seq = pk.seq;
+    p->item.u.packet.lost = lost;
+    p->item.u.packet.tick = pk.tick;
+    p->item.u.packet.has_session = pk.session != NULL;
+    p->item.u.packet.new_session = (uint8_t)new_session;
+    p->item.u.packet.segments = (uint16_t)rc;
+    emit(&r, MBC_BS_PACKET, pk.tick);
+    if (pk.session) {
+        memset(&p->item, 0, sizeof(p->item));
+        p->item.u.session = p->sess;
+        emit(&r, MBC_BS_SESSION, pk.tick);
+    }
+    rc = run_payload(&r, &pk);
+    return rc < 0 ? rc : MBC_OK;
+}

@@ -1,0 +1,87 @@
+/* Quantisation rules and range checks: see bs_quant.h. */
+#include "bs_quant.h"
+#include "mbc/error.h"
+
+int32_t bs_channel_step(const mbc_bs_session *s, unsigned c)
+{
+    unsigned g = bs_channel_group(c);
+    return (int32_t)1 << (g == 0 ? s->rot_shift : g == 1 ? s->trans_shift : s->scale_shift);
+}
+
+uint32_t bs_ticks_to_ms(uint32_t tick, uint32_t fps)
+{
+    return (uint32_t)(((uint64_t)tick * 1000u + fps / 2) / fps);
+}
+
+uint32_t bs_ms_to_ticks(uint32_t ms, uint32_t fps)
+{
+    return (uint32_t)(((uint64_t)ms * fps + 500u) / 1000u);   /* as mbc_anim's frames */
+}
+
+uint32_t bs_tex_piece_total(uint32_t w, uint32_t h)
+{
+    return (w / 32u) * (h / 32u) * 85u;
+}
+
+void bs_limits_init(bs_limits *lim, const mbc_model *m, const mbc_bs_session *s)
+{
+    int32_t step = bs_au_step_q16(s);
+    uint32_t i;
+    lim->au_count = m->au_count;
+    lim->fep_count = m->fep_count;
+    lim->vertex_count = m->vertex_count;
+    lim->tex_pieces = bs_tex_piece_total(s->tex_width, s->tex_height);
+    for (i = 0; i < MBC_MODEL_MAX_AUS; i++)
+        lim->au_stat_q[i] = 0;
+    for (i = 0; i < m->au_count && i < MBC_MODEL_MAX_AUS; i++) {
+        mbc_au_info au;
+        mbc_model_au(m, i, &au);
+        lim->au_stat_q[i] = (int32_t)bs_round_div((int64_t)au.stationary_pct * 65536, step);
+    }
+    lim->fep_full_q = (int32_t)bs_round_div((int64_t)100 * 65536, step);
+    for (i = 0; i < BS_CHANNELS; i++)
+        lim->neutral_q[i] = i == 6 ? (int32_t)(65536 >> s->scale_shift) : 0;
+}
+
+int bs_deq_au(const mbc_bs_session *s, int32_t q, mbc_q16_t *v)
+{
+    int64_t x = (int64_t)q * bs_au_step_q16(s);
+    if (x > BS_MAX_PCT_Q16 || x < -BS_MAX_PCT_Q16)
+        return MBC_EVALUE;
+    *v = (mbc_q16_t)x;
+    return MBC_OK;
+}
+
+int bs_deq_fep(const mbc_bs_session *s, int32_t q, mbc_q16_t *v)
+{
+    int rc = bs_deq_au(s, q, v);
+    if (rc == MBC_OK)
+        *v = mbc_clamp32(*v, 0, 100 * 65536);
+    return rc;
+}
+
+int bs_deq_channel(const mbc_bs_session *s, unsigned c, int32_t q, int32_t *v)
+{
+    int64_t x = (int64_t)q * bs_channel_step(s, c);
+    unsigned g = bs_channel_group(c);
+    int64_t lim = g == 0 ? BS_MAX_ROT : g == 1 ? BS_MAX_TRANS : BS_MAX_SCALE;
+    if (x > lim || x < -lim || (g == 2 && x <= 0))
+        return MBC_EVALUE;
+    *v = (int32_t)x;
+    return MBC_OK;
+}
+
+void bs_pose_set(mbc_pose *p, unsigned c, int32_t v)
+{
+    if (c < 3)
+        p->rot[c] = v;
+    else if (c < 6)
+        p->translate_q16[c - 3] = v;
+    else
+        p->scale_q16 = v;
+}
+
+int32_t bs_pose_get(const mbc_pose *p, unsigned c)
+{
+    return c < 3 ? p->rot[c] : c < 6 ? p->translate_q16[c - 3] : p->scale_q16;
+}

@@ -1,0 +1,269 @@
+/* Segment syntax shared by parser and writer: see bs_syntax.h and
+ * docs/bitstream.md "Segments" (the order of elements here is normative). */
+#include "bs_syntax.h"
+#include "mbc/error.h"
+
+#define TRY(x) do { int rc_ = (x); if (rc_ < 0) return rc_; } while (0)
+
+void bs_coder_init(bs_coder *c, uint32_t packet_tick, const bs_limits *lim)
+{
+    bs_ctx *x = &c->ctx;
+    unsigned i, k;
+    for (i = 0; i < 8; i++)
+        mbc_bitmodel_init(&x->type[i]);
+    bs_uctx_init(&x->dt);
+    bs_uctx_init(&x->dur);
+    bs_uctx_init(&x->hold);
+    bs_uctx_init(&x->fep_idx);
+    bs_uctx_init(&x->misc);
+    bs_uctx_init(&x->vgap);
+    mbc_bitmodel_init(&x->same_dur);
+    bs_sctx_init(&x->au_gap);
+    bs_sctx_init(&x->au_first);
+    bs_sctx_init(&x->au_next);
+    bs_sctx_init(&x->fep_val);
+    for (i = 0; i < 5; i++)
+        mbc_bitmodel_init(&x->mask[i]);
+    for (i = 0; i < 3; i++) {
+        mbc_bitmodel_init(&x->from_same[i]);
+        bs_sctx_init(&x->m_abs[i]);
+        bs_sctx_init(&x->m_delta[i]);
+        bs_sctx_init(&x->rf_pose[i]);
+    }
+    bs_sctx_init(&x->rf_au);
+    bs_sctx_init(&x->disp);
+    for (i = 0; i < 2; i++)
+        for (k = 0; k < 3; k++)
+            bs_sctx_init(&x->tex[i][k]);
+    c->pred.tick = packet_tick;
+    c->pred.dur = 0;
+    c->pred.last_au = -1;
+    c->pred.fep_q = lim->fep_full_q;
+    for (i = 0; i < MBC_MODEL_MAX_AUS; i++) {
+        c->pred.au_q[i] = 0;
+        c->pred.au_seen[i] = 0;
+    }
+    for (i = 0; i < BS_CHANNELS; i++) {
+        c->pred.m_to[i] = 0;
+        c->pred.m_seen[i] = 0;
+    }
+    c->pred.shape_vertex = -1;
+}
+
+int bs_seg_type(bs_io *io, bs_coder *c, uint32_t *type)
+{
+    bs_tree(io, c->ctx.type, 3, type);
+    return *type >= BS_SEG_TYPES ? MBC_EUNSUPPORTED : MBC_OK;
+}
+
+/* Start time: ticks after the previous timed segment (events in a packet
+ * come in non-decreasing start order). */
+static int code_time(bs_io *io, bs_coder *c, uint32_t *tick)
+{
+    uint32_t dt = 0;
+    if (io->encoding) {
+        if (*tick < c->pred.tick)
+            return MBC_EVALUE;
+        dt = *tick - c->pred.tick;
+    }
+    TRY(bs_uint(io, &c->ctx.dt, &dt));
+    if (!io->encoding) {
+        if (dt > BS_MAX_TICK - c->pred.tick)
+            return MBC_EVALUE;
+        *tick = c->pred.tick + dt;
+    }
+    c->pred.tick = *tick;
+    return MBC_OK;
+}
+
+/* Duration: a flag "same as the previous event's", else the value. */
+static int code_duration(bs_io *io, bs_coder *c, uint32_t *dur)
+{
+    int same = io->bit(io, &c->ctx.same_dur, io->encoding && *dur == c->pred.dur);
+    if (same)
+        *dur = c->pred.dur;
+    else
+        TRY(bs_uint(io, &c->ctx.dur, dur));
+    c->pred.dur = *dur;
+    return MBC_OK;
+}
+
+int bs_seg_au(bs_io *io, bs_coder *c, const bs_limits *lim, bs_face_q *e)
+{
+    int32_t gap = 0, pred, r = 0;
+    uint32_t i;
+    TRY(code_time(io, c, &e->tick));
+    /* AU index relative to the one after the previous AU event: a tracker
+     * sends the AUs of one instant in ascending order, so gap is mostly 0. */
+    if (io->encoding) {
+        if (e->index >= lim->au_count)
+            return MBC_EINDEX;
+        gap = (int32_t)e->index - (c->pred.last_au + 1);
+    }
+    TRY(bs_sint(io, &c->ctx.au_gap, &gap));
+    if (!io->encoding) {
+        int32_t idx = c->pred.last_au + 1 + gap;
+        if (idx < 0 || (uint32_t)idx >= lim->au_count)
+            return MBC_EINDEX;
+        e->index = (uint32_t)idx;
+    }
+    i = e->index;
+    /* Value: predicted by this AU's previous value in the packet, or by
+     * its stationary value; the two cases have their own models. */
+    pred = c->pred.au_seen[i] ? c->pred.au_q[i] : lim->au_stat_q[i];
+    if (io->encoding)
+        r = e->q - pred;
+    TRY(bs_sint(io, c->pred.au_seen[i] ? &c->ctx.au_next : &c->ctx.au_first, &r));
+    e->q = pred + r;
+    c->pred.au_q[i] = e->q;
+    c->pred.au_seen[i] = 1;
+    c->pred.last_au = (int32_t)i;
+    TRY(code_duration(io, c, &e->dur));
+    return bs_uint(io, &c->ctx.hold, &e->hold);
+}
+
+int bs_seg_fep(bs_io *io, bs_coder *c, const bs_limits *lim, bs_face_q *e)
+{
+    int32_t r = 0;
+    TRY(code_time(io, c, &e->tick));
+    if (io->encoding && e->index >= lim->fep_count)
+        return MBC_EINDEX;
+    TRY(bs_uint(io, &c->ctx.fep_idx, &e->index));
+    if (e->index >= lim->fep_count)
+        return MBC_EINDEX;
+    if (io->encoding)
+        r = e->q - c->pred.fep_q;
+    TRY(bs_sint(io, &c->ctx.fep_val, &r));
+    e->q = c->pred.fep_q + r;
+    c->pred.fep_q = e->q;
+    TRY(code_duration(io, c, &e->dur));
+    return bs_uint(io, &c->ctx.hold, &e->hold);
+}
+
+int bs_seg_motion(bs_io *io, bs_coder *c, const bs_limits *lim, bs_motion_q *e)
+{
+    uint32_t mask = 0, i;
+    TRY(code_time(io, c, &e->tick));
+    for (i = 0; i < 5; i++)
+        mask |= (uint32_t)io->bit(io, &c->ctx.mask[i], (int)((e->mask >> i) & 1u)) << i;
+    e->mask = mask;
+    for (i = 0; i < BS_CHANNELS; i++) {
+        unsigned g = bs_channel_group(i);
+        int32_t r = 0, d = 0;
+        int same = 0;
+        if (!(mask & bs_channel_bit(i))) {
+            e->from[i] = e->to[i] = lim->neutral_q[i];
+            continue;
+        }
+        /* "from" usually continues where this channel's previous event went. */
+        if (c->pred.m_seen[i])
+            same = io->bit(io, &c->ctx.from_same[g], io->encoding && e->from[i] == c->pred.m_to[i]);
+        if (same) {
+            e->from[i] = c->pred.m_to[i];
+        } else {
+            if (io->encoding)
+                r = e->from[i] - lim->neutral_q[i];
+            TRY(bs_sint(io, &c->ctx.m_abs[g], &r));
+            e->from[i] = lim->neutral_q[i] + r;
+        }
+        if (io->encoding)
+            d = e->to[i] - e->from[i];
+        TRY(bs_sint(io, &c->ctx.m_delta[g], &d));
+        e->to[i] = e->from[i] + d;
+        c->pred.m_to[i] = e->to[i];
+        c->pred.m_seen[i] = 1;
+    }
+    return code_duration(io, c, &e->dur);
+}
+
+int bs_seg_refresh(bs_io *io, bs_coder *c, const bs_limits *lim, bs_refresh_q *r)
+{
+    uint32_t i;
+    TRY(code_time(io, c, &r->tick));
+    for (i = 0; i < lim->au_count; i++) {
+        int32_t d = io->encoding ? r->au[i] - lim->au_stat_q[i] : 0;
+        TRY(bs_sint(io, &c->ctx.rf_au, &d));
+        r->au[i] = lim->au_stat_q[i] + d;
+    }
+    for (i = 0; i < BS_CHANNELS; i++) {
+        int32_t d = io->encoding ? r->pose[i] - lim->neutral_q[i] : 0;
+        TRY(bs_sint(io, &c->ctx.rf_pose[bs_channel_group(i)], &d));
+        r->pose[i] = lim->neutral_q[i] + d;
+    }
+    bs_rawbits(io, &r->shape_gen, 8);
+    TRY(bs_uint(io, &c->ctx.misc, &r->shape_pieces));
+    bs_rawbits(io, &r->tex_gen, 8);
+    TRY(bs_uint(io, &c->ctx.misc, &r->tex_pieces));
+    if (r->shape_pieces > MBC_BS_MAX_SHAPE_PIECES || r->tex_pieces > lim->tex_pieces)
+        return MBC_ECOUNT;
+    return MBC_OK;
+}
+
+int bs_seg_shape(bs_io *io, bs_coder *c, const bs_limits *lim, bs_shape_q *s)
+{
+    uint32_t count_m1 = s->count - 1, ctrl_m1 = s->controls - 1;
+    if (io->encoding && (s->count < 1 || s->count > MBC_BS_MAX_SHAPE_PIECES || s->controls < 1 ||
+                         s->controls > lim->vertex_count))
+        return MBC_ECOUNT;
+    bs_rawbits(io, &s->gen, 8);
+    TRY(bs_uint(io, &c->ctx.misc, &count_m1));
+    if (count_m1 >= MBC_BS_MAX_SHAPE_PIECES)
+        return MBC_ECOUNT;
+    s->count = count_m1 + 1;
+    TRY(bs_uint(io, &c->ctx.misc, &s->piece));
+    if (s->piece >= s->count)
+        return MBC_EINDEX;
+    bs_rawbits(io, &s->iterations, 8);
+    bs_rawbits(io, &s->shift, 4);
+    TRY(bs_uint(io, &c->ctx.misc, &ctrl_m1));
+    if (ctrl_m1 >= lim->vertex_count)
+        return MBC_ECOUNT;
+    s->controls = ctrl_m1 + 1;
+    c->pred.shape_vertex = -1;
+    return MBC_OK;
+}
+
+int bs_shape_ctrl(bs_io *io, bs_coder *c, const bs_limits *lim, uint32_t *vertex, int32_t d[3])
+{
+    uint32_t gap = 0, k;
+    uint32_t next = (uint32_t)(c->pred.shape_vertex + 1);
+    if (io->encoding) {
+        if (*vertex < next || *vertex >= lim->vertex_count)
+            return MBC_EINDEX;
+        gap = *vertex - next;
+    }
+    TRY(bs_uint(io, &c->ctx.vgap, &gap));
+    if (gap >= lim->vertex_count - next)   /* next < vertex_count: checked below */
+        return MBC_EINDEX;
+    *vertex = next + gap;
+    c->pred.shape_vertex = (int32_t)*vertex;
+    for (k = 0; k < 3; k++)
+        TRY(bs_sint(io, &c->ctx.disp, &d[k]));
+    return MBC_OK;
+}
+
+int bs_seg_texture(bs_io *io, bs_coder *c, const bs_limits *lim, bs_tex_q *t)
+{
+    if (lim->tex_pieces == 0)
+        return MBC_ESTATE;
+    bs_rawbits(io, &t->gen, 8);
+    if (io->encoding && t->piece >= lim->tex_pieces)
+        return MBC_EINDEX;
+    TRY(bs_uint(io, &c->ctx.misc, &t->piece));
+    if (t->piece >= lim->tex_pieces)
+        return MBC_EINDEX;
+    bs_rawbits(io, &t->step_y, 6);
+    bs_rawbits(io, &t->step_c, 6);
+    return t->step_y == 0 || t->step_c == 0 ? MBC_EVALUE : MBC_OK;
+}
+
+int bs_tex_sample(bs_io *io, bs_coder *c, unsigned layer, int32_t q[3])
+{
+    unsigned k;
+    for (k = 0; k < 3; k++) {
+        TRY(bs_sint(io, &c->ctx.tex[layer > 0][k], &q[k]));
+        if (q[k] > 510 || q[k] < -510)
+            return MBC_EVALUE;
+    }
+    return MBC_OK;
+}
