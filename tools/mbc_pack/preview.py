@@ -92,7 +92,8 @@ def read_mbt(path: str) -> Mbt:
 # Regions, from the feature points
 # ---------------------------------------------------------------------------
 
-def front_depth(v: np.ndarray, f: np.ndarray, size: int = 300) -> Tuple[np.ndarray, float, np.ndarray]:
+def front_depth(v: np.ndarray, f: np.ndarray,
+                size: int = 300) -> Tuple[np.ndarray, float, np.ndarray]:
     """Z-buffer of the front view (orthographic along -z), for occlusion."""
     lo, hi = v[:, :2].min(0), v[:, :2].max(0)
     scale = (size - 1) / float((hi - lo).max())
@@ -117,10 +118,12 @@ def front_depth(v: np.ndarray, f: np.ndarray, size: int = 300) -> Tuple[np.ndarr
 
 
 def classify(m: Mbt) -> np.ndarray:
-    """A region colour for every vertex, from the feature points:
-    eyes inside the lid corners and recessed behind them, lips between the
-    mouth corners and the lip top/bottom points, the inner mouth where that
-    region is hidden behind the lips at rest, brows along the brow points."""
+    """A region colour for every vertex, from the feature points: the eye
+    inside the lid-margin curves through the four eye points (iris and pupil
+    by distance from the middle, in model units of a ~2-unit head), lips
+    between the mouth corners and the lip top/bottom points, the inner mouth
+    where that region is hidden behind the lips at rest, brows along the
+    three brow points."""
     v = np.array(m.v)
     f = np.array(m.f)
     col = np.tile(np.array(SKIN), (len(v), 1))
@@ -141,27 +144,34 @@ def classify(m: Mbt) -> np.ndarray:
         hidden = v[:, 2] < zbuf[px[:, 1], px[:, 0]] - 0.01
         box = (np.abs(v[:, 0] - x0) < w * 1.1) & (v[:, 1] < top.max() + 0.08) & \
               (v[:, 1] > bot.min() - 0.08) & near
-        col[in_lens & near & ~hidden] = LIPS
+        lips = in_lens & near & ~hidden
+        col[lips] = LIPS
+        # the lips' outer border half skin-coloured: Gouraud blends colours
+        # over a whole triangle, so a fully red border bleeds onto the skin
+        depth = np.where(v[:, 1] >= yc, (v[:, 1] - yc) / np.maximum(top - yc, 1e-9),
+                         (yc - v[:, 1]) / np.maximum(yc - bot, 1e-9))
+        border = lips & (depth > 0.75)
+        col[border] = 0.55 * np.array(LIPS) + 0.45 * np.array(SKIN)
         col[box & hidden] = MOUTH
-    # eyes
+    # eyes: inside the lid margins, which run from each corner to the top
+    # (bottom) point as t^2 (the curve models/gen_generic_head.py uses)
     for s in ("l", "r"):
         keys = ["eye_inner_" + s, "eye_outer_" + s, "eye_top_" + s, "eye_bottom_" + s]
         if not all(k in fp for k in keys):
             continue
         ci, co, ct, cb = (fp[k] for k in keys)
-        c = 0.5 * (ci + co)
-        a = 0.5 * abs(co[0] - ci[0])
-        bu, bd = ct[1] - c[1], c[1] - cb[1]
-        dx, dy = v[:, 0] - c[0], v[:, 1] - c[1]
-        rho = np.sqrt((dx / a) ** 2 + (dy / np.where(dy > 0, bu, bd)) ** 2)
-        # plane through the four lid points: the eye's surface is behind it
-        pts = np.array([ci, co, ct, cb])
-        coef = np.linalg.lstsq(np.column_stack([pts[:, :2], np.ones(4)]), pts[:, 2], rcond=None)[0]
-        plane = v[:, 0] * coef[0] + v[:, 1] * coef[1] + coef[2]
-        eye = (rho < 1.15) & (v[:, 2] < plane - 0.005) & (v[:, 2] > plane - 0.08)
+        xm, half = 0.5 * (ci[0] + co[0]), 0.5 * (co[0] - ci[0])
+        t = (v[:, 0] - xm) / half
+        corner = ci[1] + (co[1] - ci[1]) * (t + 1.0) / 2.0
+        top = ct[1] + (corner - ct[1]) * t * t
+        bot = cb[1] + (corner - cb[1]) * t * t
+        zmid = 0.25 * (ci[2] + co[2] + ct[2] + cb[2])
+        eye = (np.abs(t) < 1 - 1e-4) & (v[:, 1] < top - 1e-4) & (v[:, 1] > bot + 1e-4) & \
+              (np.abs(v[:, 2] - zmid) < 0.15)
+        dx, dy = v[:, 0] - ct[0], v[:, 1] - 0.5 * (ci[1] + co[1])
         r = np.hypot(dx, dy)
         col[eye] = SCLERA
-        col[eye & (rho < 0.8) & (r < 0.056)] = IRIS
+        col[eye & (r < 0.05)] = IRIS
         col[eye & (r < 0.012)] = PUPIL
     # brows
     for s in ("l", "r"):
@@ -212,11 +222,12 @@ def geodesic(v: np.ndarray, nb: List[List[int]], src: int, allowed: np.ndarray,
 
 
 def influence_falloff(v, nb, effect, attach, allowed) -> Dict[int, float]:
-    """Weight 1 at the effect vertex, (1 - (d/R)^2) over the geodesic
-    distance d, R from the AU's length; the attach vertex stays put."""
+    """Weight 1 at the effect vertex, 1 - (d/R)^3 over the geodesic
+    distance d (flat near the effect vertex, so a lid or a lip moves as a
+    whole), R from the AU's length; the attach vertex stays put."""
     length = float(np.linalg.norm(v[effect] - v[attach]))
     radius = max(0.06, min(0.2, 1.1 * length))
-    out = {k: max(0.0, 1.0 - (d / radius) ** 2)
+    out = {k: max(0.0, 1.0 - (d / radius) ** 3)
            for k, d in geodesic(v, nb, effect, allowed, radius).items()}
     out[effect] = 1.0
     out.pop(attach, None)
@@ -315,6 +326,33 @@ def _bary(p: np.ndarray, gx: np.ndarray, gy: np.ndarray) -> Optional[np.ndarray]
     return np.stack([b0, b1, 1.0 - b0 - b1])
 
 
+def fit_frame(v: np.ndarray) -> Tuple[np.ndarray, float]:
+    """Middle of the bounding box and a half-width with a 10 % margin, so
+    that the model fits in every view."""
+    lo, hi = v.min(0), v.max(0)
+    return 0.5 * (lo + hi), 0.55 * float((hi - lo).max())
+
+
+def corner_normals(f: np.ndarray, fn: np.ndarray, fnu: np.ndarray, nv: int,
+                   crease_deg: float = 50.0) -> np.ndarray:
+    """Smooth normal at each triangle corner: the area-weighted sum of the
+    normals of the triangles round that vertex that are within crease_deg
+    of this triangle's, so lips, lids and the ear's rim keep their edges."""
+    around: List[List[int]] = [[] for _ in range(nv)]
+    for ti, t in enumerate(f):
+        for k in t:
+            around[k].append(ti)
+    cos_crease = math.cos(math.radians(crease_deg))
+    out = np.zeros((len(f), 3, 3))
+    for ti, t in enumerate(f):
+        for k in range(3):
+            g = np.array(around[t[k]])
+            keep = g[fnu[g] @ fnu[ti] > cos_crease]
+            n = fn[keep].sum(0)
+            out[ti, k] = n / (np.linalg.norm(n) + 1e-12)
+    return out
+
+
 def rotation(yaw_deg: float, pitch_deg: float) -> np.ndarray:
     """Model to camera: the camera orbits yaw degrees toward the head's
     left (+x) and pitch degrees up; it looks along -z."""
@@ -326,23 +364,26 @@ def rotation(yaw_deg: float, pitch_deg: float) -> np.ndarray:
 
 def render(v: np.ndarray, f: np.ndarray, colours: np.ndarray, yaw: float = 0.0,
            pitch: float = 0.0, size: int = 400, wire: bool = False, flat: bool = False,
-           window: Tuple[float, float, float] = (0.0, -0.2, 1.4), supersample: int = 2) -> Image.Image:
+           frame: Optional[Tuple[np.ndarray, float]] = None,
+           supersample: int = 2) -> Image.Image:
     """Orthographic z-buffer render, Gouraud (or flat) shaded vertex colours
-    with a key light from the upper left and a weaker fill from the right."""
+    with a key light from the upper left and a weaker fill from the right.
+    `frame` = (model point at the picture's middle, half the picture's width
+    in model units); by default the bounding box of v."""
     n = size * supersample
     r = rotation(yaw, pitch)
     cv = v @ r.T
-    cx, cy, half = window
+    if frame is None:
+        frame = fit_frame(v)
+    cx, cy, _ = r @ frame[0]
+    half = frame[1]
     sx = (cv[:, 0] - cx + half) / (2 * half) * n
     sy = (cy + half - cv[:, 1]) / (2 * half) * n
     scr = np.column_stack([sx, sy])
     fn = np.cross(cv[f[:, 1]] - cv[f[:, 0]], cv[f[:, 2]] - cv[f[:, 0]])
-    vn = np.zeros_like(cv)
-    for k in range(3):
-        np.add.at(vn, f[:, k], fn)                      # area-weighted normals
-    vn /= np.linalg.norm(vn, axis=1, keepdims=True) + 1e-12
     fnu = fn / (np.linalg.norm(fn, axis=1, keepdims=True) + 1e-12)
-    key = np.array([-0.45, 0.55, 0.70])
+    cn = corner_normals(f, fn, fnu, len(cv))
+    key = np.array([-0.40, 0.42, 0.81])
     key /= np.linalg.norm(key)
     fill = np.array([0.6, 0.1, 0.5])
     fill /= np.linalg.norm(fill)
@@ -350,7 +391,7 @@ def render(v: np.ndarray, f: np.ndarray, colours: np.ndarray, yaw: float = 0.0,
     def light(nrm: np.ndarray) -> np.ndarray:
         return 0.28 + 0.72 * np.clip(nrm @ key, 0, 1) + 0.22 * np.clip(nrm @ fill, 0, 1)
 
-    vcol = colours * light(vn)[:, None]
+    ccol = colours[f] * light(cn.reshape(-1, 3)).reshape(len(f), 3)[:, :, None]
     img = np.tile(np.array(BACKGROUND), (n, n, 1))
     zbuf = np.full((n, n), -np.inf)
     edge = np.full((n, n), np.inf)
@@ -366,7 +407,7 @@ def render(v: np.ndarray, f: np.ndarray, colours: np.ndarray, yaw: float = 0.0,
         b = _bary(p, gx, gy)
         if b is None:
             continue
-        inside = (b >= 0).all(0)
+        inside = (b >= -1e-6).all(0)           # a hair of overlap: no cracks
         if not inside.any():
             continue
         z = b[0] * cv[t[0], 2] + b[1] * cv[t[1], 2] + b[2] * cv[t[2], 2]
@@ -379,11 +420,12 @@ def render(v: np.ndarray, f: np.ndarray, colours: np.ndarray, yaw: float = 0.0,
             c = colours[t].mean(0) * light(fnu[ti])
             img[y0:y1 + 1, x0:x1 + 1][win] = c
         else:
-            c = np.einsum("kij,kc->ijc", b, vcol[t])
+            c = np.einsum("kij,kc->ijc", b, ccol[ti])
             img[y0:y1 + 1, x0:x1 + 1][win] = c[win]
         if wire:
             # distance in pixels to the nearest edge: b_k times the altitude
-            area2 = abs((p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) - (p[2, 0] - p[0, 0]) * (p[1, 1] - p[0, 1]))
+            area2 = abs((p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) -
+                        (p[2, 0] - p[0, 0]) * (p[1, 1] - p[0, 1]))
             lens = [np.linalg.norm(p[(k + 1) % 3] - p[(k + 2) % 3]) for k in range(3)]
             dpx = np.min([b[k] * area2 / max(lens[k], 1e-9) for k in range(3)], axis=0)
             edge[y0:y1 + 1, x0:x1 + 1][win] = dpx[win]
@@ -414,7 +456,8 @@ def parse_au(text: str) -> Tuple[str, float]:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python3 -m mbc_pack.preview", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python3 -m mbc_pack.preview",
+                                 description=__doc__.split("\n\n")[0])
     ap.add_argument("model", help=".mbt file")
     ap.add_argument("--out", required=True, help="directory for the PNGs")
     ap.add_argument("--size", type=int, default=400)
@@ -442,9 +485,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         jobs = [(args.name, yaw, pitch, ext)]
     else:
         jobs = [("%s_%s" % (stem, s), yaw, pitch, ext) for s, yaw, pitch, ext in STANDARD]
+    frame = fit_frame(np.array(m.v))            # the same scale in every picture
     for name, yaw, pitch, ext in jobs:
         v = deform(m, ext, args.spread, colours) if ext else np.array(m.v)
-        img = render(v, f, colours, yaw, pitch, args.size, args.wire, args.flat)
+        img = render(v, f, colours, yaw, pitch, args.size, args.wire, args.flat, frame)
         path = os.path.join(args.out, name + ".png")
         img.save(path, optimize=True)
         print(path)
