@@ -1027,7 +1027,10 @@ def write_mbt(head: Head, path: str) -> None:
     lines += ["v " + " ".join(fmt(c) for c in p) for p in v]
     lines += ["f %d %d %d" % tuple(t) for t in f]
     lines.append("# AUs: name attach effect min max stationary (spec/au_table.csv)")
-    lines += ["au %s %d %d %d %d %d" % r for r in au_records(head)]
+    # The eyelids close along their whole width only if the blink spreads
+    # over 4 rings of neighbours (the packer's default of 2 leaves a slit).
+    lines += ["au %s %d %d %d %d %d" % r + (" rings=4" if r[0].startswith("AU45") else "")
+              for r in au_records(head)]
     piv = jaw_pivot(head)
     lines.append("# jaw: AU26 = 100 % turns the jv vertices by weight * max_deg about +x")
     lines.append("jaw %s %s %s 1.000000 0.000000 0.000000 %s"

@@ -96,7 +96,7 @@ def build_sections(model: Model, opts: PackOptions) -> List[Tuple[bytes, int, by
     au_index = {au.name: i for i, au in enumerate(model.aus)}
     recs, infl = [], []
     for au in model.aus:
-        lst = W.au_influence(v, nbrs, au.effect, au.attach, opts.au_rings)
+        lst = W.au_influence(v, nbrs, au.effect, au.attach, opts.au_rings if au.rings is None else au.rings)
         recs.append(AU.pack(_name(au.name, AU_NAME_LEN, au.where), au.attach, au.effect,
                             int(round(au.min_pct)), int(round(au.max_pct)),
                             int(round(au.stationary_pct)), au_side_flag(au.name),

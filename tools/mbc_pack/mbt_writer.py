@@ -19,7 +19,8 @@ def to_mbt(model: Model) -> str:
     out += ["v " + " ".join(_num(c) for c in p) for p in model.vertices]
     out += ["f %d %d %d" % tuple(int(i) for i in t) for t in model.triangles]
     for au in model.aus:
-        out.append(f"au {au.name} {au.attach} {au.effect} {au.min_pct:g} {au.max_pct:g} {au.stationary_pct:g}")
+        rings = "" if au.rings is None else f" rings={au.rings}"
+        out.append(f"au {au.name} {au.attach} {au.effect} {au.min_pct:g} {au.max_pct:g} {au.stationary_pct:g}{rings}")
     if model.jaw is not None:
         j = model.jaw
         out.append("jaw " + " ".join(_num(c) for c in (*j.pivot, *j.axis, j.max_angle_deg)))

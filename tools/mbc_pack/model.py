@@ -26,6 +26,7 @@ class ActionUnit:
     max_pct: float
     stationary_pct: float
     where: str = ""          # "file:line" or element path, for messages
+    rings: Optional[int] = None  # neighbour rings its effect spreads over (None: packer default)
 
 
 @dataclass

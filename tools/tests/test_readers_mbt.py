@@ -80,7 +80,7 @@ BAD = [
     ("f 0 1.0 2\n", 2, "'f' vertex index '1.0' is not a non-negative integer"),
     ("au 12L 0 1 0 100 0\n", 2, "bad AU name '12L'"),
     ("au AU26 0 1 0 inf 0\n", 2, "nan and inf are not allowed"),
-    ("au AU26 0 1 0 100\n", 2, "'au' needs 6 fields NAME attach effect min max stationary, got 5"),
+    ("au AU26 0 1 0 100\n", 2, "'au' needs 6 fields NAME attach effect min max stationary (and optionally rings=N), got 5"),
     ("name abcdefghijklmnopq\n", 2, "bad model name 'abcdefghijklmnopq'"),
     ("name my-head\n", 2, "bad model name 'my-head'"),
     ("name a\nname b\n", 3, "second 'name' record (the first is at line 2)"),
@@ -218,3 +218,17 @@ def test_missing_file(tmp_path):
     with pytest.raises(ModelError) as e:
         read_model(str(tmp_path / "nope.mbt"))
     assert "nope.mbt: cannot read" in str(e.value)
+
+
+def test_au_rings_field(tmp_path):
+    """An optional rings=N overrides the packer's spread for one AU; anything else is refused."""
+    base = "mbc-model-source 1\nname t\nv 0 1 0\nv -1 -1 1\nv 1 -1 1\nv 0 -1 -1\nf 0 1 2\nf 0 2 3\nf 0 3 1\nf 1 3 2\n"
+    good = tmp_path / "good.mbt"
+    good.write_text(base + "au AU45L 0 1 20 100 100 rings=4\nau AU12L 0 2 60 150 100\n")
+    m = read_model(str(good))
+    assert [a.rings for a in m.aus] == [4, None]
+    bad = tmp_path / "bad.mbt"
+    bad.write_text(base + "au AU45L 0 1 20 100 100 rings=9\n")
+    with pytest.raises(ModelError) as e:
+        read_model(str(bad))
+    assert "bad.mbt:11" in str(e.value) and "rings=N" in str(e.value)

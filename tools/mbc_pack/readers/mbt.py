@@ -10,6 +10,8 @@ are left to validate.py, which sees every format.
 """
 from __future__ import annotations
 
+import re
+
 import copy
 from typing import Dict, List, Optional, Tuple
 
@@ -27,7 +29,7 @@ _RECORDS: Dict[str, Tuple[int, str]] = {
     "centre": (3, "3 coordinates x y z"),
     "v": (3, "3 coordinates x y z"),
     "f": (3, "3 vertex indices"),
-    "au": (6, "6 fields NAME attach effect min max stationary"),
+    "au": (6, "6 fields NAME attach effect min max stationary (and optionally rings=N)"),
     "jaw": (7, "7 fields px py pz ax ay az max_deg"),
     "jv": (2, "2 fields index weight"),
     "fep": (3, "3 fields NAME AU pct"),
@@ -76,7 +78,7 @@ class _Reader:
             if not seen_header and rec != "mbc-model-source":
                 raise ModelError(where, f"the first record must be 'mbc-model-source {FORMAT_VERSION}', got '{rec}'")
             count, what = _RECORDS[rec]
-            if len(fields) != count:
+            if len(fields) != count and not (rec == "au" and len(fields) == count + 1):
                 raise ModelError(where, f"'{rec}' needs {what}, got {len(fields)}")
             if rec == "mbc-model-source":
                 if seen_header:
@@ -122,9 +124,15 @@ class _Reader:
         attach = parse_index(f[1], where, f"au {name} attach vertex")
         effect = parse_index(f[2], where, f"au {name} effect vertex")
         lo, hi, stat = parse_floats(f[3:6], where, f"au {name} amplitude")
+        rings = None
+        if len(f) == 7:
+            m = re.fullmatch(r"rings=([0-8])", f[6])
+            if not m:
+                raise ModelError(where, f"au {name}: 7th field must be rings=N with N in 0..8, got '{f[6]}'")
+            rings = int(m.group(1))
         self.vertex_refs.append((lineno, attach, f"au {name} attach vertex"))
         self.vertex_refs.append((lineno, effect, f"au {name} effect vertex"))
-        self.aus.append(ActionUnit(name, attach, effect, lo, hi, stat, where=where))
+        self.aus.append(ActionUnit(name, attach, effect, lo, hi, stat, where=where, rings=rings))
         self.au_where[name] = where
 
     def _rec_jaw(self, lineno, where, f):
