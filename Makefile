@@ -14,6 +14,8 @@ PYTHON   ?= python3
 VENV     ?= $(BUILD)/venv
 VPY      := $(VENV)/bin/python
 VERSION  := 0.1.0
+SHARED   ?= ../shared
+MODELS_OUT ?= $(BUILD)/models
 
 WARN     := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wundef -Wstrict-prototypes \
             -Wmissing-prototypes -Wmissing-declarations -Wdouble-promotion -Wcast-align
@@ -77,8 +79,6 @@ $(VENV)/.stamp: tools/pyproject.toml
 venv: $(VENV)/.stamp
 
 # ---- Packed models ---------------------------------------------------------
-SHARED     ?= ../shared
-MODELS_OUT := $(BUILD)/models
 PACK_DEPS  := $(VENV)/.stamp $(wildcard tools/mbc_pack/*.py tools/mbc_pack/readers/*.py)
 PACK       := $(VENV)/bin/mbc-pack -q
 MODEL_FILES := $(MODELS_OUT)/generic_head.mbm $(MODELS_OUT)/octa.mbm
