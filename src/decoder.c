@@ -23,6 +23,7 @@ struct mbc_decoder {
     mbc_bs_sink sink;
     mbc_texture texture;
     uint8_t has_texture;
+    uint8_t new_session;              /* the packet being parsed starts a new session */
     uint8_t shape_generation;
     uint32_t shape_have[2];           /* pieces of the current model update received */
     uint32_t shape_count;
@@ -146,11 +147,13 @@ static void on_item(void *user, const mbc_bs_item *it)
     switch (it->kind) {
     case MBC_BS_PACKET:
         d->stats.lost += it->u.packet.lost;
+        d->new_session = it->u.packet.new_session;
         break;
     case MBC_BS_SESSION:
-        d->stats.has_session = 1;
-        if (it->u.packet.new_session || !d->sink.texture)
+        /* repeated session headers (with refresh points) change nothing */
+        if (d->new_session || !d->stats.has_session)
             start_session(d, &it->u.session);
+        d->stats.has_session = 1;
         break;
     case MBC_BS_FACE:
         if (mbc_anim_push_face(d->anim, &it->u.face) != MBC_OK)
@@ -251,6 +254,7 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     d->sink.shape_ctrl_q16 = d->shape_ctrl_q16;
     d->sink.shape_mask = d->shape_mask;
     d->has_texture = 0;
+    d->new_session = 0;
     d->shape_generation = 0;
     d->shape_have[0] = d->shape_have[1] = 0;
     d->shape_count = d->shape_iterations = 0;

@@ -48,6 +48,7 @@ int main(void)
     SYST_RVR = 0xFFFFFFu;
     SYST_CVR = 0;
     SYST_CSR = 5u;                   /* enable, processor clock, no interrupt */
+    sh_puts("scenario qcif\n");
     err = fw_scenario_run(&p);
     sh_puts("stack ");
     sh_put_u32(fw_stack_used());

@@ -1,66 +1,111 @@
-/* Firmware workload: the generic head from the flash array, every FEP in
- * turn with a head turn, FW_FRAMES frames, a CRC of each frame's output. */
+/* Firmware workload: the receiver decodes the demo bitstream held in flash
+ * (script + spherical texture, written by mbc-enc at build time) with the
+ * generic head from flash, and renders every frame at QCIF in bands of 16
+ * lines, RGB565, through the display callback. The CRC of each frame's
+ * pixels is reported; instructions exclude the CRC itself. */
 #include "scenario.h"
 
-#include "mbc/anim.h"
+#include "mbc/bitstream.h"
+#include "mbc/decoder.h"
 #include "mbc/error.h"
 #include "mbc/model.h"
+#include "mbc/render.h"
 #include "crc32.h"
+#include "fw_stream.h"
 #include "generic_head_model.h"
 
-#define FW_ANIM_BYTES 40960u
-static uint64_t anim_mem[FW_ANIM_BYTES / 8];   /* 8-byte aligned */
+#define FW_W 176
+#define FW_H 144
+#define FW_BAND 16
+#define FW_DECODER_BYTES 172032u
+#define FW_TAIL_FRAMES 12
 
-/* CRC over the deformed positions and normals, little-endian bytes. */
-static uint32_t frame_crc(const mbc_anim *a, uint32_t nv)
+static uint64_t decoder_mem[FW_DECODER_BYTES / 8];     /* 8-byte aligned */
+static uint16_t band_buf[2][FW_W * FW_BAND];
+
+typedef struct frame_ctx {
+    const fw_platform *p;
+    mbc_decoder *d;
+    uint32_t crc, crc_instructions;
+} frame_ctx;
+
+static uint32_t now(const fw_platform *p) { return p->instructions ? p->instructions(p->ctx) : 0; }
+
+/* The "display": checksum the band, then hand the buffer back at once. */
+static void on_band(void *user, unsigned buf, const void *pixels, size_t stride, unsigned y, unsigned lines)
 {
-    const mbc_q16_t *p = mbc_anim_positions(a);
-    const int16_t *n = mbc_anim_normals_q14(a);
-    uint32_t crc = 0, i;
-    for (i = 0; i < 3 * nv; i++) {
-        uint8_t b[6];
-        uint32_t v = (uint32_t)p[i];
-        uint16_t w = (uint16_t)n[i];
-        b[0] = (uint8_t)v; b[1] = (uint8_t)(v >> 8); b[2] = (uint8_t)(v >> 16); b[3] = (uint8_t)(v >> 24);
-        b[4] = (uint8_t)w; b[5] = (uint8_t)(w >> 8);
-        crc = mbc_crc32(crc, b, 6);
+    frame_ctx *c = (frame_ctx *)user;
+    uint32_t t0 = now(c->p), row;
+    (void)y;
+    for (row = 0; row < lines; row++) {
+        const uint16_t *px = (const uint16_t *)(const void *)((const uint8_t *)pixels + row * stride);
+        uint32_t x;
+        for (x = 0; x < FW_W; x++) {
+            uint8_t b[2];
+            b[0] = (uint8_t)px[x];
+            b[1] = (uint8_t)(px[x] >> 8);
+            c->crc = mbc_crc32(c->crc, b, 2);
+        }
     }
-    return crc;
+    c->crc_instructions += now(c->p) - t0;
+    mbc_render_band_done(mbc_decoder_renderer(c->d), buf);
 }
 
 int fw_scenario_run(const fw_platform *p)
 {
+    static const mbc_decoder_config cfg = { FW_W, FW_H, FW_BAND, MBC_PIX_RGB565, 0, 256, 128, 0 };
     mbc_model m;
-    mbc_anim *a = (mbc_anim *)(void *)anim_mem;
-    mbc_motion_event turn;
-    uint32_t f, i;
-    int err = mbc_model_load(&m, mbc_model_generic_head, mbc_model_generic_head_size, 0);
-    if (err != MBC_OK)
+    frame_ctx ctx;
+    size_t off = 0;
+    uint32_t f, last_tick = 0, pending_tick = 0;
+    int err, have_pending = 0;
+    if ((err = mbc_model_load(&m, mbc_model_generic_head, mbc_model_generic_head_size, 0)) != MBC_OK)
         return err;
-    if (mbc_anim_size(m.vertex_count, m.triangle_count) > sizeof anim_mem)
+    if (mbc_decoder_size(&m, &cfg) == 0 || mbc_decoder_size(&m, &cfg) > sizeof decoder_mem)
         return MBC_ESMALL;
-    if ((err = mbc_anim_init(a, sizeof anim_mem, &m, 25)) != MBC_OK)
+    if ((err = mbc_decoder_init(&ctx.d, decoder_mem, sizeof decoder_mem, &m, &cfg)) != MBC_OK)
         return err;
-    for (i = 0; i < m.fep_count; i++) {
-        mbc_face_event e = { 0, 200, 100, MBC_FACE_FEP, 0, 0, 80 * 65536 };
-        e.start_ms = 300 * i;
-        e.index = (uint16_t)i;
-        mbc_anim_push_face(a, &e);
+    ctx.p = p;
+    if ((err = mbc_decoder_set_output(ctx.d, band_buf[0], band_buf[1], FW_W * 2, 0, on_band, &ctx)) != MBC_OK)
+        return err;
+    /* the stream's last tick tells when to stop */
+    while (off < fw_stream_size) {
+        int len = mbc_bs_packet_length(fw_stream + off, fw_stream_size - off);
+        uint16_t seq;
+        if (len <= 0 || mbc_bs_packet_peek(fw_stream + off, (size_t)len, &seq, &last_tick) != MBC_OK)
+            return MBC_EPACKET;
+        off += (size_t)len;
     }
-    mbc_pose_identity(&turn.from);
-    mbc_pose_identity(&turn.to);
-    turn.start_ms = 0;
-    turn.duration_ms = 1500;
-    turn.mask = MBC_MOTION_ROT_Y;
-    turn.from.rot[1] = -3641;
-    turn.to.rot[1] = 3641;
-    mbc_anim_push_motion(a, &turn);
-    for (f = 1; f <= FW_FRAMES; f++) {
-        uint32_t t0 = p->instructions ? p->instructions(p->ctx) : 0, t1;
-        mbc_anim_step(a);
-        mbc_anim_deform(a);
-        t1 = p->instructions ? p->instructions(p->ctx) : 0;
-        p->frame_done(p->ctx, f, frame_crc(a, m.vertex_count), t1 - t0);
+    off = 0;
+    for (f = 0; f <= last_tick + FW_TAIL_FRAMES; f++) {
+        uint32_t t0 = now(p), t1;
+        /* feed every packet whose time has come (as a radio receiver would) */
+        for (;;) {
+            int len;
+            uint16_t seq;
+            if (off >= fw_stream_size)
+                break;
+            len = mbc_bs_packet_length(fw_stream + off, fw_stream_size - off);
+            if (!have_pending && (len <= 0 || mbc_bs_packet_peek(fw_stream + off, (size_t)len, &seq,
+                                                                 &pending_tick) != MBC_OK))
+                return MBC_EPACKET;
+            have_pending = 1;
+            if (pending_tick > f)
+                break;
+            if ((err = mbc_decoder_feed(ctx.d, fw_stream + off, (size_t)len)) != MBC_OK)
+                return err;
+            off += (size_t)len;
+            have_pending = 0;
+        }
+        if (f == 0)
+            continue;                 /* frame 0: the session set-up packets only */
+        ctx.crc = 0;
+        ctx.crc_instructions = 0;
+        mbc_decoder_advance(ctx.d);
+        if ((err = mbc_decoder_render(ctx.d)) != MBC_OK)
+            return err;
+        t1 = now(p);
+        p->frame_done(p->ctx, f, ctx.crc, t1 - t0 - ctx.crc_instructions);
     }
     return MBC_OK;
 }

@@ -1,6 +1,6 @@
 /* The firmware's workload, in portable C so that the host build runs the
- * very same code: animate (and, with the decoder, render) the generic head
- * from flash and report a CRC-32 of every frame. Host and target must print
+ * very same code: decode the bitstream in flash, render every frame at
+ * QCIF in bands and report a CRC-32 of each frame's pixels. Host and target must print
  * identical lines: that is the bit-exactness test. */
 #ifndef MBC_FW_SCENARIO_H
 #define MBC_FW_SCENARIO_H
@@ -15,7 +15,7 @@ typedef struct fw_platform {
     void *ctx;
 } fw_platform;
 
-#define FW_FRAMES 50
+
 
 /* MBC_OK or a negative MBC_E* code. */
 int fw_scenario_run(const fw_platform *p);

@@ -138,11 +138,19 @@ int main(int argc, char **argv)
                 max_packet);
         goto done;
     }
-    if (tex && ((err = mbc_bsw_set_texture(w, tex, 4, 8, NULL)) != MBC_OK ||
-                (err = mbc_bsw_send_pieces(w, 0, 100000)) != MBC_OK)) {
+    /* every texture piece once, at time 0 (send_pieces returns how many
+     * packets it wrote; with the carousel, pending drops to 0 after one round) */
+    if (tex && (err = mbc_bsw_set_texture(w, tex, 4, 8, NULL)) != MBC_OK) {
         fprintf(stderr, "mbc-enc: texture: %s\n", mbc_strerror(err));
         err = 1;
         goto done;
+    }
+    while (tex && mbc_bsw_pieces_pending(w) > 0) {
+        if ((err = mbc_bsw_send_pieces(w, 0, 1)) < 0) {
+            fprintf(stderr, "mbc-enc: texture pieces: %s\n", mbc_strerror(err));
+            err = 1;
+            goto done;
+        }
     }
     /* one timeline: faces and motions merged by start time */
     while (fi < s.face_count || mi < s.motion_count) {
