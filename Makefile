@@ -139,6 +139,7 @@ test: deps
 	$(MAKE) test-c-clang
 	$(MAKE) test-firmware
 	$(MAKE) test-armhf
+	$(MAKE) test-recv
 
 # Tests find packed models and shared data through these variables.
 TEST_ENV = MBC_MODELS=$(abspath $(MODELS_OUT)) MBC_SHARED=$(abspath $(SHARED)) MBC_TOOLS_PY=$(abspath $(VPY)) MBC_ROOT=$(abspath .)
