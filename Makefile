@@ -180,7 +180,10 @@ BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 $(BUILD)/bench/%: tests/bench/%.c $(LIB) $(TEST_SUPPORT_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -Itests -Isrc -o $@ $< $(TEST_SUPPORT_OBJ) $(LIB) -lm $(LDFLAGS)
-bench: deps models $(BENCH_BIN)
+# The firmware figures come from test-firmware (QEMU), the bit rates from
+# the bitrate benchmark's JSON (tests/bitrate.mk); both land in build/bench/.
+bench: deps models $(BENCH_BIN) $(BUILD)/tests/bench_render
+	$(MAKE) test-firmware
 	$(TEST_ENV) $(PYTHON) scripts/bench.py --build $(BUILD)
 
 # ---- Install ---------------------------------------------------------------

@@ -18,10 +18,25 @@ import sys
 import tempfile
 from typing import Dict, List, Optional, Tuple
 
-# (ir_key, argv relative to the build dir) -- extended by other benchmarks
-RUNS: List[Tuple[Optional[str], List[str]]] = [
-    ("anim.head.ir_per_frame", ["bench/bench_anim"]),
+# Benchmarks: `key` gets Ir per frame (callgrind, inside `toggle`), `frames`
+# overrides the program's FRAMES line, `psnr_key` runs the program once more
+# without callgrind and reads its "# mean PSNR X dB" line. argv is relative
+# to the build directory; {models} and {scene} are expanded.
+SCENE_SIZES = {"qcif": "176x144", "qvga": "320x240"}
+RUNS: List[Dict] = [
+    {"key": "anim.head.ir_per_frame", "argv": ["bench/bench_anim", "{models}/generic_head.mbm"]},
 ]
+for _size, _wh in SCENE_SIZES.items():
+    for _filt, _name in (("nearest", "nearest"), ("linear", "bilinear")):
+        _h = _wh.split("x")[1]
+        RUNS.append({"key": f"render.bench.{_size}.{_name}.ir_per_frame", "frames": 60,
+                     "argv": ["tests/bench_render", "{scene}", "--size", _wh, "--filter", _filt,
+                              "--band", _h, "--no-ref", "--quiet", "--poses", "60"],
+                     "psnr_key": f"render.bench.{_size}.{_name}.psnr_db",
+                     "psnr_argv": ["tests/bench_render", "{scene}", "--size", _wh, "--filter", _filt,
+                                   "--quiet", "--poses", "60", "--tex", "888", "--out", "888"]})
+        RUNS.append({"key": f"render.head.{_size}.{_name}.ir_per_frame",
+                     "argv": ["bench/bench_head", "{models}/generic_head.mbm", _wh, _name, "16"]})
 
 # Anchors printed beside our figures: targets of the issues and peers' figures
 # from ../shared/bench/README.md (Ir per frame on the shared scene).
@@ -40,11 +55,11 @@ ANCHORS: Dict[str, str] = {
 }
 
 
-def callgrind_ir(argv: List[str], env: Dict[str, str]) -> Tuple[int, str]:
+def callgrind_ir(argv: List[str], env: Dict[str, str], toggle: str = "bench_frame") -> Tuple[int, str]:
     """Instructions counted inside bench_frame, and the program's stdout."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "cg.out")
-        cmd = ["valgrind", "--tool=callgrind", "--toggle-collect=bench_frame",
+        cmd = ["valgrind", "--tool=callgrind", f"--toggle-collect={toggle}",
                f"--callgrind-out-file={out}"] + argv
         r = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         if r.returncode != 0:
@@ -57,6 +72,14 @@ def callgrind_ir(argv: List[str], env: Dict[str, str]) -> Tuple[int, str]:
         if total is None:
             raise RuntimeError(f"no totals in callgrind output of {argv[0]}")
         return total, r.stdout
+
+
+def mean_psnr(argv: List[str], env: Dict[str, str]) -> Optional[float]:
+    r = subprocess.run(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in r.stdout.splitlines():
+        if line.startswith("# mean PSNR"):
+            return float(line.split()[3])
+    return None
 
 
 def parse_output(stdout: str) -> Tuple[int, Dict[str, float]]:
@@ -87,21 +110,33 @@ def main() -> int:
     runs = list(RUNS)
     for e in args.extra:
         key, prog = e.split("=", 1)
-        runs.append((None if key == "-" else key, prog.split(",")))
+        runs.append({"key": None if key == "-" else key, "argv": prog.split(",")})
     env = dict(os.environ, LP_NUM_THREADS="1")
+    subst = {"{models}": os.path.join(args.build, "models"),
+             "{scene}": os.path.join(os.environ.get("MBC_SHARED", "../shared"), "bench", "scene")}
     results: Dict[str, float] = {}
-    for key, argv in runs:
+    for run in runs:
+        argv = [a.replace("{models}", subst["{models}"]).replace("{scene}", subst["{scene}"]) for a in run["argv"]]
         exe = os.path.join(args.build, argv[0])
         if not os.path.exists(exe):
             print(f"bench: skipping {argv[0]} (not built)", file=sys.stderr)
             continue
-        ir, stdout = callgrind_ir([exe] + argv[1:], env)
+        if "{scene}" in run["argv"] and not os.path.isdir(subst["{scene}"]):
+            print(f"bench: skipping {run['key']} (no shared bench scene)", file=sys.stderr)
+            continue
+        ir, stdout = callgrind_ir([exe] + argv[1:], env, run.get("toggle", "bench_frame"))
         frames, figures = parse_output(stdout)
-        if key:
+        frames = run.get("frames", frames)
+        if run["key"]:
             if frames <= 0:
                 raise RuntimeError(f"{argv[0]} printed no FRAMES line")
-            results[key] = round(ir / frames)
+            results[run["key"]] = round(ir / frames)
         results.update(figures)
+        if run.get("psnr_key"):
+            pargv = [a.replace("{scene}", subst["{scene}"]) for a in run["psnr_argv"]]
+            psnr = mean_psnr([os.path.join(args.build, pargv[0])] + pargv[1:], env)
+            if psnr is not None:
+                results[run["psnr_key"]] = psnr
     # Figures written by other steps (firmware sizes, bit rates) as JSON files.
     for extra in sorted(glob.glob(os.path.join(args.build, "bench", "*.json"))):
         with open(extra) as f:
