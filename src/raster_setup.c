@@ -1,0 +1,289 @@
+/* Triangle setup and exact edges (docs/rendering.md).
+ *
+ * Fill rule (the one OSMesa/llvmpipe applies to our row-down output, i.e.
+ * D3D's top-left rule in OpenGL's y-up window coordinates): a pixel is
+ * covered when its centre (x + 0.5, y + 0.5) lies inside the triangle; a
+ * centre exactly on an edge is covered when the edge is a left edge or a
+ * horizontal bottom edge. Rows: centre Y in (y_top, y_bottom]; columns:
+ * centre X in [x_left(Y), x_right(Y)).
+ *
+ * Edges are walked exactly. An edge's x at a row centre, minus half a pixel,
+ * is kept in Q16.48 pixels, rounded down at the start and stepped by a
+ * rounded-down slope; the first column right of it is ceil() of it. With Q8
+ * vertices the exact value has denominator 256 dy (dy in Q8), so it is
+ * either an integer (a tie: rounding down keeps ceil() exact) or at least
+ * 1 / (256 dy) pixel away from one, while the accumulated error stays below
+ * (rows + 2) 2^-48 pixel, which is smaller for every edge inside the guard
+ * band (dy < 2^21, rows < 2^13). So the columns are those of exact
+ * arithmetic: shared edges split pixels exactly (no cracks, no double
+ * writes), and a band starting mid-triangle sees the same pixels as the
+ * whole frame.
+ *
+ * Attributes (z, U = u w, V = v w, light) are planes over pixel centres with
+ * 16 extra fractional bits (_e16); row values are exact integer functions of
+ * the row, so nothing depends on the band a triangle is drawn in. */
+#include "render_internal.h"
+
+/* |gradient| limit, e16 per pixel: 2^36 attribute units a pixel, 32 times
+ * any attribute's whole range; only triangles thinner than 1/32 pixel
+ * reach it. Bounds the products below (a gradient times an offset inside
+ * the guard band never needs more than 63 bits). */
+#define GMAX ((int64_t)1 << 52)
+#define F48 ((int64_t)1 << 48)
+
+/* floor(a / b), b > 0 */
+static inline int64_t floordiv64(int64_t a, int64_t b)
+{
+    int64_t q = a / b;
+    return (a % b < 0) ? q - 1 : q;
+}
+
+/* Edge from (xa, ya) to (xb, yb), ya < yb (Q8), positioned at pixel row
+ * `row`, whose centre lies in (ya, yb]. Slope and start are rounded down. */
+static void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
+{
+    int64_t dx = xb - xa, dy = yb - ya, f = (int64_t)row * R_ONE + R_HALF - ya;
+    uint64_t adx = (uint64_t)(dx < 0 ? -dx : dx), udy = (uint64_t)dy;
+
+    if (adx < (udy << 6)) {
+        /* |slope| < 64 pixels a row: floor(dx 2^48 / dy) in two steps */
+        uint64_t s1 = (adx << 24) / udy, r1 = (adx << 24) - s1 * udy;
+        uint64_t s2 = (r1 << 24) / udy, r2 = (r1 << 24) - s2 * udy;
+        int64_t sl = (int64_t)((s1 << 24) + s2);
+        ed->dx = dx < 0 ? -sl - (r2 != 0) : sl;
+        if (f <= R_ONE) {
+            /* first row of the edge: x(ya) + floor(f slope / 256), |f slope| < 2^62 */
+            ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + ((f * ed->dx) >> R_SUB) +
+                    (F48 - 1);
+            return;
+        }
+    } else {
+        /* the edge spans less than 2^13 / 64 pixels vertically */
+        int64_t q = floordiv64(dx, dy);
+        if (q >= (1 << 14) || q < -(1 << 14)) {
+            ed->dx = 0; /* < 1/2 pixel tall: one row at most, never stepped within it */
+        } else {
+            uint64_t rem = (uint64_t)(dx - q * dy);
+            uint64_t s1 = (rem << 24) / udy, r1 = (rem << 24) - s1 * udy;
+            ed->dx = q * F48 + (int64_t)((s1 << 24) + ((r1 << 24) / udy));
+        }
+    }
+    {
+        /* any row: x_edge(Y) - 0.5 = (xa - 128) / 256 + f dx / (256 dy) pixels */
+        int64_t n = f * dx, d = dy * R_ONE; /* |n| < 2^44, d < 2^30 */
+        int64_t qn = floordiv64(n, d), rem = n - qn * d;
+        int64_t h = (rem << 24) / d;
+        ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + qn * F48 + h * ((int64_t)1 << 24) +
+                ((((rem << 24) - h * d) << 24) / d) + (F48 - 1);
+    }
+}
+
+/* n 2^24 / a (per pixel with 16 extra bits, from Q8 numerators), a > 0,
+ * saturated to +-GMAX. */
+static inline int64_t grad(int64_t n, int64_t a)
+{
+    int64_t q, rem;
+
+    if (n > -((int64_t)1 << 39) && n < ((int64_t)1 << 39)) {
+        q = n * ((int64_t)1 << 24) / a;
+        return q > GMAX ? GMAX : q < -GMAX ? -GMAX : q;
+    }
+    q = n / a;
+    rem = n % a;
+    if (q >= ((int64_t)1 << 28) || q <= -((int64_t)1 << 28))
+        return q > 0 ? GMAX : -GMAX;
+    while (a >= ((int64_t)1 << 39)) {
+        a >>= 1;
+        rem /= 2;
+    }
+    q = q * ((int64_t)1 << 24) + rem * ((int64_t)1 << 24) / a;
+    return q > GMAX ? GMAX : q < -GMAX ? -GMAX : q;
+}
+
+typedef struct r_geo {
+    int32_t x0, y0, dx1, dy1, dx2, dy2;
+    int32_t ox, oy;  /* reference pixel centre minus corner 0, Q8 (-256, 256) */
+    int64_t area2;   /* > 0 (signs folded into the differences) */
+    int big;         /* area2 >= 2^11: gradients need no clamp */
+    int sat;         /* a gradient saturated (a triangle thinner than 1/32 pixel) */
+} r_geo;
+
+/* Plane through the attribute values of the sorted corners: value at the
+ * centre of the reference pixel (that of corner 0) and per-pixel gradients,
+ * all e16. */
+static inline void plane(r_geo *g, int64_t a0, int64_t a1, int64_t a2, int64_t *c,
+                         int64_t *gx, int64_t *gy)
+{
+    int64_t d1 = a1 - a0, d2 = a2 - a0;
+    int64_t nx = d1 * g->dy2 - d2 * g->dy1, ny = d2 * g->dx1 - d1 * g->dx2, x, y;
+
+    if (g->big && nx > -((int64_t)1 << 39) && nx < ((int64_t)1 << 39) &&
+        ny > -((int64_t)1 << 39) && ny < ((int64_t)1 << 39)) {
+        /* area >= 2^11 (1/32 pixel^2): |n 2^24 / area| < 2^52, no clamp */
+        x = nx * ((int64_t)1 << 24) / g->area2;
+        y = ny * ((int64_t)1 << 24) / g->area2;
+    } else {
+        x = grad(nx, g->area2);
+        y = grad(ny, g->area2);
+        g->sat |= (x == GMAX) | (x == -GMAX) | (y == GMAX) | (y == -GMAX);
+    }
+    *gx = x;
+    *gy = y;
+    /* A0 + gx (centre - x0) + gy (centre - y0), offsets below one pixel */
+    *c = a0 * 65536 + ((x * g->ox + y * g->oy) >> R_SUB);
+}
+
+int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const r_band *band)
+{
+    const r_vert *vt = r->vert;
+    int i0 = t->v[0], i1 = t->v[1], i2 = t->v[2], k0 = 0, k1 = 1, k2 = 2, tmp;
+    const r_vert *s0, *s1, *s2;
+    int32_t top, midl, bot, ra, rb;
+    r_tctx c;
+    r_geo g;
+    r_edge el, es;
+    int keep, mid_left;
+
+    /* sort the corners by y (k* keep their submission positions) */
+    if (vt[i0].y_q8 > vt[i1].y_q8) { tmp = i0; i0 = i1; i1 = tmp; tmp = k0; k0 = k1; k1 = tmp; }
+    if (vt[i1].y_q8 > vt[i2].y_q8) { tmp = i1; i1 = i2; i2 = tmp; tmp = k1; k1 = k2; k2 = tmp; }
+    if (vt[i0].y_q8 > vt[i1].y_q8) { tmp = i0; i0 = i1; i1 = tmp; tmp = k0; k0 = k1; k1 = tmp; }
+    s0 = &vt[i0];
+    s1 = &vt[i1];
+    s2 = &vt[i2];
+    top = ((s0->y_q8 - R_HALF) >> R_SUB) + 1;
+    midl = (s1->y_q8 - R_HALF) >> R_SUB;       /* last row of the upper part */
+    bot = (s2->y_q8 - R_HALF) >> R_SUB;
+    keep = bot >= band->y1;
+    ra = top > band->y0 ? top : band->y0;
+    rb = bot < band->y1 - 1 ? bot : band->y1 - 1;
+    if (ra > rb)
+        return keep;
+    g.x0 = s0->x_q8;
+    g.y0 = s0->y_q8;
+    c.c0 = g.x0 >> R_SUB;
+    c.r0 = g.y0 >> R_SUB;
+    g.ox = c.c0 * R_ONE + R_HALF - g.x0;
+    g.oy = c.r0 * R_ONE + R_HALF - g.y0;
+    g.dx1 = s1->x_q8 - g.x0;
+    g.dy1 = s1->y_q8 - g.y0;
+    g.dx2 = s2->x_q8 - g.x0;
+    g.dy2 = s2->y_q8 - g.y0;
+    g.area2 = (int64_t)g.dx1 * g.dy2 - (int64_t)g.dx2 * g.dy1;
+    g.sat = 0;
+    if (g.area2 == 0)
+        return keep;
+    mid_left = g.area2 < 0; /* middle corner left of the long edge */
+    if (mid_left) {
+        /* keep the divisor positive: negate the differences instead */
+        g.area2 = -g.area2;
+        g.dx1 = -g.dx1;
+        g.dy1 = -g.dy1;
+        g.dx2 = -g.dx2;
+        g.dy2 = -g.dy2;
+    }
+    g.big = g.area2 >= (1 << 11);
+
+    /* depth: z_S * 65535 in Q15 at the corners, linear in screen space */
+    plane(&g, ((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31,
+          ((int64_t)(R_W_ONE - s1->w_q30) * r->zk) >> 31,
+          ((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31, &c.z, &c.zx, &c.zy);
+    c.dz_q15 = (int32_t)((c.zx + 0x8000) >> 16);
+    if (r->textured) {
+        /* u with the seam (+1 width) and pole (mean of the others) corrections */
+        int32_t u[3];
+        u[0] = (int32_t)vt[t->v[0]].u + ((r->vclip[t->v[0]] & R_U_HI) ? 65536 : 0) +
+               ((flags & 1) ? 65536 : 0);
+        u[1] = (int32_t)vt[t->v[1]].u + ((r->vclip[t->v[1]] & R_U_HI) ? 65536 : 0) +
+               ((flags & 2) ? 65536 : 0);
+        u[2] = (int32_t)vt[t->v[2]].u + ((r->vclip[t->v[2]] & R_U_HI) ? 65536 : 0) +
+               ((flags & 4) ? 65536 : 0);
+        if (flags & MBC_UV_POLE_MASK) {
+            int q = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
+            u[q] = (u[(q + 1) % 3] + u[(q + 2) % 3]) / 2;
+        }
+        plane(&g, ((int64_t)u[k0] * s0->w_q30) >> 18, ((int64_t)u[k1] * s1->w_q30) >> 18,
+              ((int64_t)u[k2] * s2->w_q30) >> 18, &c.u, &c.ux, &c.uy);
+        plane(&g, ((int64_t)s0->v * s0->w_q30) >> 18, ((int64_t)s1->v * s1->w_q30) >> 18,
+              ((int64_t)s2->v * s2->w_q30) >> 18, &c.v, &c.vx, &c.vy);
+        c.ux_q28 = c.ux >> 16;
+        c.vx_q28 = c.vx >> 16;
+        /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
+        c.wx = -(((c.zx >> 14) * (int64_t)(r->zc >> 8)) >> 25);
+        if (c.wx > ((int64_t)1 << 31)) c.wx = (int64_t)1 << 31;
+        if (c.wx < -((int64_t)1 << 31)) c.wx = -((int64_t)1 << 31);
+        /* longest segment with |a k| <= 1/16 for a = w_x / w anywhere in the
+         * triangle (w is smallest at a corner) */
+        {
+            uint32_t wmin = s0->w_q30 < s1->w_q30 ? s0->w_q30 : s1->w_q30;
+            uint32_t rcpmax;
+            int64_t amax, smax, e;
+            int32_t vlo = s0->v, vhi = s0->v, uhi;
+            int64_t lo, hi, margin;
+            if (s2->w_q30 < wmin) wmin = s2->w_q30;
+            rcpmax = r_rcp_q23(wmin);
+            amax = ((c.wx < 0 ? -c.wx : c.wx) * rcpmax) >> 23;
+            c.mlim = amax <= ((int64_t)1 << 24) ? R_SEG : (int32_t)(((int64_t)1 << 28) / amax);
+            if (c.mlim > R_SEG) c.mlim = R_SEG;
+            /* v over the triangle lies between its corner values; the steps stay
+             * within (range / 128 + 2^-8 texel) of it */
+            if (s1->v < vlo) vlo = s1->v;
+            if (s1->v > vhi) vhi = s1->v;
+            if (s2->v < vlo) vlo = s2->v;
+            if (s2->v > vhi) vhi = s2->v;
+            lo = (int64_t)vlo << (r->tex.log2_height + R_TEXF - 16);
+            hi = (int64_t)vhi << (r->tex.log2_height + R_TEXF - 16);
+            margin = ((hi - lo) >> 7) + (1 << 12);
+            c.vsafe = !g.sat && lo >= margin && hi + margin < ((int64_t)r->tex.height << R_TEXF);
+            /* does the Taylor bound |s| m (a m)^2 <= 2^-8 texel hold for every
+             * span of up to mlim + 1 pixels? |du/dx| <= (|U_x| + u |W_x|) / W */
+            uhi = u[0] > u[1] ? u[0] : u[1];
+            if (u[2] > uhi) uhi = u[2];
+            smax = ((((c.ux_q28 < 0 ? -c.ux_q28 : c.ux_q28) * rcpmax) >> (31 - r->tex.log2_width)) +
+                    ((((int64_t)uhi << (r->tex.log2_width + R_TEXF - 16)) * amax) >> 32));
+            {
+                int64_t sv = (((c.vx_q28 < 0 ? -c.vx_q28 : c.vx_q28) * rcpmax) >> (31 - r->tex.log2_height)) +
+                             ((hi * amax) >> 32);
+                if (sv > smax) smax = sv;
+            }
+            e = (amax * c.mlim) >> 16;
+            c.tsafe = !g.sat && smax < ((int64_t)1 << 36) &&
+                      ((smax * c.mlim) >> 8) * ((e * e) >> 16) <= ((int64_t)1 << 20);
+        }
+    }
+    if (r->lit) {
+        plane(&g, (int64_t)r->vlight[i0] << 16, (int64_t)r->vlight[i1] << 16,
+              (int64_t)r->vlight[i2] << 16, &c.l, &c.lx, &c.ly);
+        c.dl_q16 = (int32_t)((c.lx + 0x8000) >> 16);
+    } else {
+        c.l = (int64_t)255 << 32;
+        c.lx = c.ly = 0;
+        c.dl_q16 = 0;
+    }
+    c.stride = band->stride;
+    c.zrow = band->zb + (size_t)(ra - band->y0) * r->width;
+    c.prow = band->pix + (size_t)(ra - band->y0) * band->stride;
+
+    /* the long edge v0-v2 and the short edges v0-v1, v1-v2 */
+    edge_init(&el, s0->x_q8, s0->y_q8, s2->x_q8, s2->y_q8, ra);
+    if (ra <= midl) {
+        int32_t re = rb < midl ? rb : midl;
+        edge_init(&es, s0->x_q8, s0->y_q8, s1->x_q8, s1->y_q8, ra);
+        if (mid_left)
+            r->rows(r, &c, &es, &el, ra, re);
+        else
+            r->rows(r, &c, &el, &es, ra, re);
+        if (re == rb)
+            return keep;
+        el.x += el.dx;
+        c.zrow += (size_t)(re + 1 - ra) * r->width;
+        c.prow += (size_t)(re + 1 - ra) * band->stride;
+        ra = re + 1;
+    }
+    edge_init(&es, s1->x_q8, s1->y_q8, s2->x_q8, s2->y_q8, ra);
+    if (mid_left)
+        r->rows(r, &c, &es, &el, ra, rb);
+    else
+        r->rows(r, &c, &el, &es, ra, rb);
+    return keep;
+}

@@ -1,0 +1,195 @@
+/* Internal state and helpers of the rendering engine (include/mbc/render.h,
+ * docs/rendering.md), shared by src/render*.c, src/raster*.c, src/texture*.c.
+ *
+ * Fixed-point formats (suffix = fractional bits):
+ *   x_q8, y_q8   screen position, 1/256 pixel (OSMesa/llvmpipe snap to 1/256)
+ *   w_q30        D / z_E in Q2.30: 1.0 at the near plane, D/F at the far plane
+ *   z_q15        window depth z_S * 65535 in Q15 (z16 = z_q15 >> 15), linear
+ *                in screen space
+ *   u, v         texture coordinates Q0.16 of the texture size (u + 65536 per
+ *                seam bit); U_q28 = u * w, V_q28 = v * w (linear in screen)
+ *   u, v (loop)  texel coordinates in the span loops: texels Q12.20 (R_TEXF)
+ *   l_q16        intensity 0..255 with 16 fractional bits
+ *   *_e16        plane values and gradients with 16 extra fractional bits
+ *   edges        x_edge - 0.5 pixel in Q16.48 (raster_setup.c) */
+#ifndef MBC_RENDER_INTERNAL_H
+#define MBC_RENDER_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "mbc/render.h"
+
+#define R_SUB 8                          /* sub-pixel bits */
+#define R_ONE (1 << R_SUB)               /* one pixel in Q8 */
+#define R_HALF (1 << (R_SUB - 1))        /* pixel centre offset */
+#define R_TEXF 20                        /* texel fraction bits in span loops */
+#define R_W_ONE ((uint32_t)1 << 30)      /* w at the near plane */
+#define R_ZMAX_Q15 ((uint32_t)65535 << 15)
+#ifndef R_SEG
+#define R_SEG 16                         /* longest span segment from one exact
+                                            perspective knot (pixels), 1..16 */
+#endif
+
+/* Outcodes (vclip bits 0..5); bit 7 of vclip is bit 16 of u for pool vertices. */
+enum { R_OUT_NEAR = 1, R_OUT_FAR = 2, R_OUT_LEFT = 4, R_OUT_RIGHT = 8, R_OUT_TOP = 16,
+       R_OUT_BOTTOM = 32, R_OUT_MASK = 63, R_U_HI = 128 };
+
+typedef struct r_vert {
+    int32_t x_q8, y_q8;   /* valid when the vertex is inside all planes */
+    uint32_t w_q30;
+    uint16_t u, v;
+} r_vert;
+
+typedef struct r_tri {
+    uint16_t v[3];        /* vertex cache indices, submission order */
+    uint16_t key;         /* first pixel row (clamped to 0) */
+} r_tri;
+
+enum { R_IDLE = 0, R_FRAME = 1, R_BANDS = 2 };
+
+struct r_tctx;
+struct r_edge;
+
+struct mbc_render {
+    /* configuration */
+    uint16_t width, height, band_lines;
+    uint8_t format, bpp;
+    uint32_t max_vertices;      /* mesh vertex slots; the clip pool follows */
+    uint32_t max_triangles;
+    /* camera (mbc_render_set_camera) */
+    mbc_render_camera cam;
+    int32_t mx_q16, my_q16;     /* pixels per eye unit at z_E = D: (W/2)/h_x, (H/2)/h_y */
+    int32_t gx_q16, gy_q16;     /* guard planes |x_E| <= gx z_E, |y_E| <= gy z_E */
+    int32_t gxo_q8, gyo_q8;     /* the same in pixels from the centre, Q8 */
+    int64_t zk;                 /* z_q15 = ((2^30 - w) * zk) >> 31 */
+    uint64_t zc;                /* w_q30 = 2^30 - ((z_q15 * zc) >> 33) */
+    /* frame */
+    mbc_render_params params;
+    mbc_texture tex;
+    uint8_t state;
+    uint8_t textured, lit, sort_shift;
+    void (*rows)(const struct mbc_render *r, const struct r_tctx *t, struct r_edge *left,
+                 struct r_edge *right, int32_t ra, int32_t rb);
+                                /* row filler of this frame's mode (raster_span.c) */
+    uint32_t nvert;             /* mesh vertices used */
+    uint32_t npool;             /* clip pool vertices used */
+    uint32_t ntri;
+    mbc_render_stats stats;
+    /* band loop */
+    uint32_t band_y;            /* first row of the next band */
+    uint32_t cursor;            /* next entry of order[] to activate */
+    uint32_t nactive;
+    volatile uint8_t busy[2];
+    uint8_t next_buf, nbufs, whole_frame;
+    /* output */
+    uint8_t *buf[2];
+    size_t stride;
+    mbc_render_band_fn band_fn;
+    void *user;
+    /* arrays in the caller's memory */
+    uint16_t *zbuf;             /* width * band_lines */
+    r_vert *vert;               /* max_vertices + MBC_RENDER_CLIP_POOL */
+    uint8_t *vlight;
+    uint8_t *vclip;
+    r_tri *tri;                 /* max_triangles */
+    uint8_t *tflags;
+    uint16_t *order;            /* triangles sorted by key */
+    uint16_t *active;           /* triangles overlapping the current band */
+    uint16_t hist[256];
+};
+
+/* One band being rasterised: where its pixels and depths go. */
+typedef struct r_band {
+    uint8_t *pix;               /* row 0 of the band */
+    size_t stride;
+    uint16_t *zb;               /* row 0 of the band's z-buffer (width a row) */
+    int32_t y0, y1;             /* rows [y0, y1) */
+} r_band;
+
+/* A triangle edge being walked (raster_setup.c): x_edge(Y) - 0.5 pixel plus
+ * a ceiling bias, Q48 pixels; the first column right of it is x >> 48. */
+typedef struct r_edge {
+    int64_t x, dx;
+} r_edge;
+
+/* A triangle being rasterised (raster_setup.c -> raster_span.c). Attribute
+ * planes A(col, row) = A + dAx (col - c0) + dAy (row - r0) at pixel
+ * centres, (c0, r0) the pixel of the top corner, with 16 extra fractional
+ * bits (_e16): z_q15, U_q28 = u w, V_q28 = v w, l_q16. */
+typedef struct r_tctx {
+    int32_t c0, r0;
+    int64_t z, zx, zy;
+    int64_t u, ux, uy;
+    int64_t v, vx, vy;
+    int64_t l, lx, ly;
+    int64_t wx;                         /* d(w / 2^30)/dx, Q32 per pixel (|wx| <= 2^31) */
+    int64_t ux_q28, vx_q28;             /* ux, vx without the extra bits */
+    int32_t dz_q15, dl_q16;             /* per pixel along a row, rounded */
+    int32_t mlim;                       /* segments of up to mlim + 1 pixels keep
+                                           |k w_x / w| <= 1/16 anywhere in the triangle */
+    int32_t vsafe;                      /* 1: v cannot leave the texture (no checks) */
+    int32_t tsafe;                      /* 1: every span of up to mlim + 1 pixels is within
+                                           the Taylor bound (no per-span check) */
+    uint16_t *zrow;                     /* depth row of the first row */
+    uint8_t *prow;                      /* pixel row of the first row */
+    size_t stride;
+} r_tctx;
+
+/* Rows [ra, rb] of a triangle between two edges (raster_span.c). */
+typedef void (*r_rows_fn)(const struct mbc_render *r, const r_tctx *t, r_edge *left,
+                          r_edge *right, int32_t ra, int32_t rb);
+
+/* Products that only a degenerate sliver (saturated gradients) could
+ * overflow wrap instead: garbage inside such a sliver, never undefined
+ * behaviour. */
+static inline int64_t r_wmul(int64_t a, int64_t b)
+{
+    return (int64_t)((uint64_t)a * (uint64_t)b);
+}
+static inline int64_t r_wadd(int64_t a, int64_t b)
+{
+    return (int64_t)((uint64_t)a + (uint64_t)b);
+}
+/* The plane A at pixel offsets (dx, dy) from the triangle's reference pixel. */
+static inline int64_t r_plane(int64_t a, int64_t ax, int64_t ay, int64_t dx, int64_t dy)
+{
+    return r_wadd(r_wadd(a, r_wmul(ax, dx)), r_wmul(ay, dy));
+}
+
+/* ---- Exact reciprocal ------------------------------------------------------ */
+/* floor(2^53 / w) for w in [2^22, 2^30]: 1/w' in Q23 (w' = w / 2^30 >= 1/256). */
+static inline uint32_t r_rcp_q23(uint32_t w_q30)
+{
+    return (uint32_t)(((uint64_t)1 << 53) / w_q30);
+}
+
+/* ---- Pixel formats ----------------------------------------------------------- */
+static inline uint32_t r_565_to_888(uint16_t c)
+{
+    uint32_t r = (c >> 11) & 31u, g = (c >> 5) & 63u, b = c & 31u;
+    return ((r << 3 | r >> 2) << 16) | ((g << 2 | g >> 4) << 8) | (b << 3 | b >> 2);
+}
+/* Rounded to nearest: round(c * 31 / 255) etc. */
+static inline uint16_t r_888_to_565(uint32_t r, uint32_t g, uint32_t b)
+{
+    return (uint16_t)((((r * 249u + 1014u) >> 11) << 11) | (((g * 253u + 505u) >> 10) << 5) |
+                      ((b * 249u + 1014u) >> 11));
+}
+
+/* ---- Functions between files --------------------------------------------- */
+/* render_clip.c: project a mesh vertex into the cache (outcode in vclip). */
+void r_project_vertex(mbc_render *r, uint32_t slot, const mbc_q16_t p[3]);
+/* render_clip.c: clip a triangle whose corners are outside some plane and
+ * store the fan. eye: 3 positions; u (with seam/pole applied), v, light. */
+void r_clip_triangle(mbc_render *r, const mbc_q16_t eye[3][3], const int32_t u[3],
+                     const int32_t v[3], const int32_t l[3]);
+/* render_clip.c: store a triangle of projected vertices if front-facing and
+ * on screen. */
+void r_store_triangle(mbc_render *r, uint16_t a, uint16_t b, uint16_t c, uint8_t flags);
+/* raster_setup.c: rasterise rows [band->y0, band->y1) of a triangle; returns
+ * 1 when it has rows below the band (keep it active). */
+int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const r_band *band);
+/* raster_span.c: set r->rows for the frame's parameters. */
+void r_pick_rows(mbc_render *r);
+
+#endif
