@@ -199,10 +199,6 @@ int mbc_render_begin(mbc_render *r, const mbc_render_params *p);
  * MBC_EINDEX (index >= vertex_count), MBC_ESTATE (no frame begun, or bands
  * started), MBC_ELIMIT (out of vertex or triangle slots: what fitted is kept). */
 int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m);
-/* Alias: a function-like macro, so the type name mbc_render_mesh (not
- * followed by '(') is unaffected. */
-#define mbc_render_mesh(r, m) mbc_render_add_mesh((r), (m))
-
 /* Statuses of mbc_render_band (errors are negative). */
 #define MBC_RENDER_DONE 1   /* the frame is complete; nothing was rendered */
 #define MBC_RENDER_BUSY 2   /* no free band buffer: call again after band_done */
