@@ -201,4 +201,4 @@ clean:
 	rm -rf $(BUILD)
 
 # ---- Fragments: ports and test groups add their own rules ---------------------
-include $(sort $(wildcard ports/linux/*.mk tests/*.mk))
+include $(sort $(wildcard ports/*/*.mk tests/*.mk))

@@ -45,7 +45,7 @@ $(BUILD)/fw-$(1)/stream.o: $(FW_STREAM_C)
 	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) -c -o $$@ $$<
 $(BUILD)/fw-$(1)/fw.elf: $(CORE_SRC:src/%.c=$(BUILD)/fw-$(1)/core/%.o) $(FW_SRC:$(FW_DIR)/%.c=$(BUILD)/fw-$(1)/port/%.o) $(BUILD)/fw-$(1)/model.o $(BUILD)/fw-$(1)/stream.o $(FW_DIR)/mps2.ld
 	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) $(FW_LDFLAGS) -Wl,-Map=$$(@:.elf=.map) -o $$@ \
-	    $(filter %.o,$$^) -lc -lgcc
+	    $$(filter %.o,$$^) -lc -lgcc
 	@# no heap and no floating point in the receiver: refuse the image otherwise
 	@if $(ARM_NM) $$@ | grep -E ' (malloc|_malloc_r|free|calloc|realloc|__aeabi_[fd][a-z0-9]*|__aeabi_[ui]?[fd]2[a-z]*)$$$$'; then \
 	    echo "$$@: heap or floating-point routines linked into the receiver" >&2; rm -f $$@; exit 1; fi
