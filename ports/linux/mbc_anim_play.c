@@ -32,6 +32,7 @@
 #include "mbc/fixed.h"
 #include "mbc/model.h"
 #include "mbc/transform.h"
+#include "host_util.h"
 #include "script.h"
 
 #define MAX_EVENTS 65536
@@ -176,25 +177,6 @@ static int parse_args(int argc, char **argv, options *o)
     return 0;
 }
 
-static uint8_t *read_file(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    uint8_t *buf = NULL;
-    long n;
-    if (!f)
-        return NULL;
-    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 && fseek(f, 0, SEEK_SET) == 0) {
-        buf = malloc(n ? (size_t)n : 1);
-        if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
-            free(buf);
-            buf = NULL;
-        }
-        *len = (size_t)n;
-    }
-    fclose(f);
-    return buf;
-}
-
 static int write_obj(const char *dir, uint32_t frame, const mbc_model *m, const mbc_q16_t *world,
                      const int16_t *nrm, const mbc_mat4 *pose)
 {
@@ -267,7 +249,7 @@ static int run(const options *o)
     long frames, k;
     int rc, status = 1, k3;
 
-    if (!(blob = read_file(o->model_path, &len))) {
+    if (!(blob = host_read_file(o->model_path, &len))) {
         fprintf(stderr, "%s: %s: cannot read: %s\n", prog, o->model_path, strerror(errno));
         goto out;
     }

@@ -19,7 +19,7 @@
 #include "bench_scene.h"
 #include "ref_render.h"
 
-#include <png.h>
+#include "image_io.h"
 
 #include <sys/stat.h>
 #include <sys/types.h>
@@ -35,42 +35,6 @@ static void usage(FILE *f)
             "usage: mbc-ref-render SCENE_DIR [--size WxH] [--filter nearest|linear]\n"
             "                      [--pose N|all] [--out DIR] [--format ppm|png]\n"
             "                      [--no-cull] [--repeat K]\n");
-}
-
-static int write_ppm(const char *path, const uint8_t *rgb, int w, int h)
-{
-    FILE *f = fopen(path, "wb");
-    size_t n = (size_t)w * (size_t)h * 3u;
-    if (!f) {
-        fprintf(stderr, "mbc-ref-render: cannot create %s: %s\n", path, strerror(errno));
-        return -1;
-    }
-    if (fprintf(f, "P6\n%d %d\n255\n", w, h) < 0 || fwrite(rgb, 1, n, f) != n) {
-        fprintf(stderr, "mbc-ref-render: write error on %s\n", path);
-        fclose(f);
-        return -1;
-    }
-    if (fclose(f) != 0) {
-        fprintf(stderr, "mbc-ref-render: write error on %s\n", path);
-        return -1;
-    }
-    return 0;
-}
-
-static int write_png(const char *path, const uint8_t *rgb, int w, int h)
-{
-    png_image img;
-    memset(&img, 0, sizeof(img));
-    img.version = PNG_IMAGE_VERSION;
-    img.width = (png_uint_32)w;
-    img.height = (png_uint_32)h;
-    img.format = PNG_FORMAT_RGB;
-    if (!png_image_write_to_file(&img, path, 0, rgb, w * 3, NULL)) {
-        fprintf(stderr, "mbc-ref-render: cannot write %s: %s\n", path, img.message);
-        png_image_free(&img);
-        return -1;
-    }
-    return 0;
 }
 
 static int parse_int(const char *s, long lo, long hi, long *out)
@@ -254,7 +218,7 @@ int main(int argc, char **argv)
                 rc = 2;
                 break;
             }
-            if ((png ? write_png(path, frame, w, h) : write_ppm(path, frame, w, h)) != 0) {
+            if ((png ? img_write_png(path, frame, w, h) : img_write_ppm(path, frame, w, h)) != 0) {
                 rc = 2;
                 break;
             }

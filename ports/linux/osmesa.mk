@@ -50,7 +50,7 @@ $(BUILD)/linux/mbc_ref_bench.o: $(OSMESA_DIR)/mbc_ref_bench.c $(OSMESA_HDRS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) $(PNG_CFLAGS) -I$(OSMESA_DIR) -c -o $@ $<
 
-$(REF_TOOL): $(BUILD)/linux/mbc_ref_bench.o $(REF_OBJ)
+$(REF_TOOL): $(BUILD)/linux/mbc_ref_bench.o $(REF_OBJ) $(BUILD)/linux/image_io.o
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -o $@ $^ $(REF_LINK_LIBS) $(LDFLAGS)
 

@@ -31,9 +31,10 @@ $(BUILD)/linux/mbc_anim_play.o: $(ANIM_DIR)/mbc_anim_play.c $(ANIM_HDRS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -I$(ANIM_DIR) -c -o $@ $<
 
-$(ANIM_TOOL): $(BUILD)/linux/mbc_anim_play.o $(SCRIPT_OBJ) $(LIB)
+$(ANIM_TOOL): $(BUILD)/linux/mbc_anim_play.o $(SCRIPT_OBJ) $(BUILD)/linux/host_util.o $(BUILD)/linux/image_io.o $(LIB)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_ALL) -o $@ $(BUILD)/linux/mbc_anim_play.o $(SCRIPT_OBJ) $(LIB) -lm $(LDFLAGS)
+	$(CC) $(CFLAGS_ALL) -o $@ $(BUILD)/linux/mbc_anim_play.o $(SCRIPT_OBJ) $(BUILD)/linux/host_util.o \
+	    $(BUILD)/linux/image_io.o $(LIB) $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng) -lm $(LDFLAGS)
 
 $(BUILD)/tests/test_script: tests/test_script.c $(SCRIPT_OBJ) $(LIB) $(TEST_SUPPORT_OBJ) $(ANIM_HDRS) $(wildcard tests/support/*.h)
 	@mkdir -p $(@D)
