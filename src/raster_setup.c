@@ -24,6 +24,12 @@
  * the row, so nothing depends on the band a triangle is drawn in. */
 #include "render_internal.h"
 
+#if defined(__GNUC__)
+#define R_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define R_ALWAYS_INLINE static inline
+#endif
+
 /* |gradient| limit, e16 per pixel: 2^36 attribute units a pixel, 32 times
  * any attribute's whole range; only triangles thinner than 1/32 pixel
  * reach it. Bounds the products below (a gradient times an offset inside
@@ -40,7 +46,7 @@ static inline int64_t floordiv64(int64_t a, int64_t b)
 
 /* Edge from (xa, ya) to (xb, yb), ya < yb (Q8), positioned at pixel row
  * `row`, whose centre lies in (ya, yb]. Slope and start are rounded down. */
-static void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
+R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
 {
     int64_t dx = xb - xa, dy = yb - ya, f = (int64_t)row * R_ONE + R_HALF - ya;
     uint64_t adx = (uint64_t)(dx < 0 ? -dx : dx), udy = (uint64_t)dy;
@@ -111,7 +117,7 @@ typedef struct r_geo {
 /* Plane through the attribute values of the sorted corners: value at the
  * centre of the reference pixel (that of corner 0) and per-pixel gradients,
  * all e16. */
-static inline void plane(r_geo *g, int64_t a0, int64_t a1, int64_t a2, int64_t *c,
+R_ALWAYS_INLINE void plane(r_geo *g, int64_t a0, int64_t a1, int64_t a2, int64_t *c,
                          int64_t *gx, int64_t *gy)
 {
     int64_t d1 = a1 - a0, d2 = a2 - a0;

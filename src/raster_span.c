@@ -119,17 +119,18 @@ R_ALWAYS_INLINE void put888(uint8_t *p, int of, uint32_t c)
 
 /* ---- Pixel loop -------------------------------------------------------------- */
 
-/* n pixels; tf/of/bil/lit/depth are constants in the instantiations below. */
-R_ALWAYS_INLINE void pixels(const mbc_render *r, uint16_t *zb, uint8_t *p, int32_t n, uint32_t z,
-                            int32_t dz, uint32_t u, int32_t du, int32_t ddu, int32_t v,
-                            int32_t dv, int32_t ddv, int32_t l, int32_t dl, int tf, int of,
-                            int bil, int lit, int depth, int mask)
+/* n pixels; tf/of/bil/lit/depth/mask are constants in the instantiations
+ * below. The texture's description comes in arguments: read once a row
+ * loop, since the pixel stores could alias the renderer's fields. persp = 0:
+ * ddu = ddv = 0 (no second differences to step). */
+R_ALWAYS_INLINE void pixels(const uint8_t *tex, unsigned lw, uint32_t wm, int32_t hmax,
+                            uint16_t *zb, uint8_t *p, int32_t n, uint32_t z, int32_t dz,
+                            uint32_t u, int32_t du, int32_t ddu, int32_t v, int32_t dv,
+                            int32_t ddv, int32_t l, int32_t dl, int tf, int of, int bil, int lit,
+                            int depth, int mask)
 {
-    const uint8_t *tex = r->tex.texels;
     const int bpp = of == P565 ? 2 : 3;
-    const unsigned lw = r->tex.log2_width;
-    const uint32_t tw = r->tex.width, wm = tw - 1u, hm = (uint32_t)r->tex.height - 1u;
-    const int32_t hmax = (int32_t)r->tex.height - 1;
+    const uint32_t hm = (uint32_t)hmax;
     int32_t i;
 
     for (i = 0; i < n; i++) {
@@ -140,7 +141,7 @@ R_ALWAYS_INLINE void pixels(const mbc_render *r, uint16_t *zb, uint8_t *p, int32
             if (!bil && !lit && tf == of) {
                 /* mask: the general path keeps degenerate input inside the
                  * texture; the fast path's bounds already do */
-                size_t t = (size_t)(((uint32_t)v >> R_TEXF) & (mask ? hm : ~0u)) * tw +
+                size_t t = ((size_t)(((uint32_t)v >> R_TEXF) & (mask ? hm : ~0u)) << lw) +
                            ((u >> R_TEXF) & wm);
                 if (of == P565) {
                     ((uint16_t *)(void *)p)[i] = ((const uint16_t *)(const void *)tex)[t];
@@ -171,6 +172,61 @@ R_ALWAYS_INLINE void pixels(const mbc_render *r, uint16_t *zb, uint8_t *p, int32
         du += ddu;
         v += dv;
         dv += ddv;
+        if (lit)
+            l += dl;
+    }
+}
+
+/* The fast path's pixels: u and v stepped together in one 64-bit word
+ * (u in the high half, v in the low), which is exact because v stays
+ * inside [0, 2^32) at every pixel of the fast path (the triangle's bounds
+ * keep it inside the texture): adding d = du 2^32 + dv (d += dd alike) gives
+ * the same halves as stepping u (mod 2^32) and v apart. Fewer live
+ * registers than pixels(); the same values. */
+R_ALWAYS_INLINE void pixels_fast(const uint8_t *tex, unsigned lw, uint32_t wm, int32_t hmax,
+                                 uint16_t *zb, uint8_t *p, int32_t n, uint32_t z, int32_t dz,
+                                 uint64_t uv, uint64_t duv, uint64_t dduv, int32_t l,
+                                 int32_t dl, int tf, int of, int bil, int lit)
+{
+    const int bpp = of == P565 ? 2 : 3;
+    const size_t tw = (size_t)1 << lw;
+    uint16_t *const end = zb + n;
+
+    (void)hmax;
+    for (; zb != end; zb++, p += bpp) {
+        uint32_t zz = z >> 15;
+        if (zz < *zb) {
+            const uint32_t u = (uint32_t)(uv >> 32);
+            const int32_t v = (int32_t)(uint32_t)uv;
+            *zb = (uint16_t)zz;
+            if (!bil && !lit && tf == of) {
+                size_t t = (size_t)((uint32_t)v >> R_TEXF) * tw + ((u >> R_TEXF) & wm);
+                if (of == P565) {
+                    *(uint16_t *)(void *)p = ((const uint16_t *)(const void *)tex)[t];
+                } else {
+                    p[0] = tex[3 * t];
+                    p[1] = tex[3 * t + 1];
+                    p[2] = tex[3 * t + 2];
+                }
+            } else {
+                uint32_t c;
+                if (bil && !lit && of == P565) {
+                    *(uint16_t *)(void *)p = (uint16_t)bilinear(tex, tf, lw, wm, hmax, u, v, 1);
+                    goto next;
+                }
+                if (bil)
+                    c = bilinear(tex, tf, lw, wm, hmax, u, v, 0);
+                else
+                    c = texel888(tex, tf, (((uint32_t)v >> R_TEXF) << lw) | ((u >> R_TEXF) & wm));
+                if (lit)
+                    c = modulate(c, l);
+                put888(p, of, c);
+            }
+        }
+    next:
+        z += (uint32_t)dz;
+        uv += duv;
+        duv += dduv;
         if (lit)
             l += dl;
     }
@@ -259,8 +315,9 @@ static void span_general(const mbc_render *r, const r_tctx *t, uint16_t *zb, uin
             m >>= 1;
         if (m == 0)
             du = ddu = dv = ddv = 0;
-        pixels(r, zb, p, m + 1, z, t->dz_q15, k.u, du, ddu, k.v, dv, ddv, l, t->dl_q16, tf, of,
-               bil, lit, depth, 1);
+        pixels((const uint8_t *)r->tex.texels, r->tex.log2_width, r->tex.width - 1u,
+               (int32_t)r->tex.height - 1, zb, p, m + 1, z, t->dz_q15, k.u, du, ddu, k.v, dv,
+               ddv, l, t->dl_q16, tf, of, bil, lit, depth, 1);
         m++;
         n -= m;
         zb += m;
@@ -318,8 +375,17 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
             ddv = (int32_t)(-2 * sav);
         }
     }
-    pixels(r, zb, p, n, z, t->dz_q15, u0, du, ddu, v0, dv, ddv, l, t->dl_q16, tf, of, bil, lit,
-           depth, 0);
+    if (depth)
+        pixels_fast((const uint8_t *)r->tex.texels, r->tex.log2_width, r->tex.width - 1u,
+                    (int32_t)r->tex.height - 1, zb, p, n, z, t->dz_q15,
+                    ((uint64_t)u0 << 32) + (uint64_t)(uint32_t)v0,
+                    ((uint64_t)(uint32_t)du << 32) + (uint64_t)(int64_t)dv,
+                    ((uint64_t)(uint32_t)ddu << 32) + (uint64_t)(int64_t)ddv, l, t->dl_q16, tf,
+                    of, bil, lit);
+    else
+        pixels((const uint8_t *)r->tex.texels, r->tex.log2_width, r->tex.width - 1u,
+               (int32_t)r->tex.height - 1, zb, p, n, z, t->dz_q15, u0, du, ddu, v0, dv, ddv, l,
+               t->dl_q16, tf, of, bil, lit, depth, 0);
 }
 
 /* ---- Rows ------------------------------------------------------------------------ */

@@ -12,6 +12,12 @@
 #include "mbc/error.h"
 #include "render_internal.h"
 
+#if defined(__GNUC__)
+#define R_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define R_ALWAYS_INLINE static inline
+#endif
+
 /* ---- Projection -------------------------------------------------------------- */
 
 static uint8_t outcode(const mbc_render *r, int64_t x, int64_t y, int64_t z)
@@ -81,7 +87,7 @@ static uint8_t light_vertex(const mbc_render_params *p, const int16_t n[3])
 /* Store a triangle of projected vertices with signed area `area2` (screen
  * rows go down, so counter-clockwise as the viewer sees it, OpenGL's
  * GL_CCW front face, is negative) when it has pixel rows on screen. */
-static void store_front(mbc_render *r, uint16_t a, uint16_t b, uint16_t c, uint8_t flags)
+R_ALWAYS_INLINE void store_front(mbc_render *r, uint16_t a, uint16_t b, uint16_t c, uint8_t flags)
 {
     const r_vert *va = &r->vert[a], *vb = &r->vert[b], *vc = &r->vert[c];
     int32_t ymin = va->y_q8, ymax = va->y_q8, xmin = va->x_q8, xmax = va->x_q8, top, bot;
