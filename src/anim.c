@@ -115,38 +115,63 @@ static uint32_t start_frame(const mbc_anim *a, uint32_t start_ms)
     return ms_to_frames(a, start_ms);
 }
 
+/* Queues keep their entries in start order. A new entry goes after every
+ * entry that starts no later (stable); when the queue is full, the entry
+ * that starts last is dropped if the new one starts earlier, otherwise the
+ * new one is refused. So a corrupt event far in the future can never block
+ * the events that come after it. Work: at most MBC_ANIM_QUEUE_LEN moves. */
+typedef uint32_t (*start_of_fn)(const mbc_anim *a, uint32_t slot);
+static uint32_t face_start(const mbc_anim *a, uint32_t slot) { return a->face_q[slot].start_ms; }
+static uint32_t motion_start(const mbc_anim *a, uint32_t slot) { return a->motion_q[slot].start_ms; }
+
+static void move_entry(mbc_anim *a, start_of_fn which, uint32_t to, uint32_t from)
+{
+    if (which == face_start)
+        a->face_q[to] = a->face_q[from];
+    else
+        a->motion_q[to] = a->motion_q[from];
+}
+
+static int queue_slot(uint32_t len, uint32_t head, uint32_t start_ms, start_of_fn start_of, mbc_anim *a,
+                      uint8_t *len_out, uint32_t *slot)
+{
+    uint32_t pos = len, k;
+    while (pos > 0 && start_of(a, (head + pos - 1) % MBC_ANIM_QUEUE_LEN) > start_ms)
+        pos--;
+    if (len >= MBC_ANIM_QUEUE_LEN) {
+        if (pos >= len)
+            return MBC_ESMALL;
+        len--;                              /* drop the latest entry */
+    }
+    for (k = len; k > pos; k--)
+        move_entry(a, start_of, (head + k) % MBC_ANIM_QUEUE_LEN, (head + k - 1) % MBC_ANIM_QUEUE_LEN);
+    *slot = (head + pos) % MBC_ANIM_QUEUE_LEN;
+    *len_out = (uint8_t)(len + 1);
+    return MBC_OK;
+}
+
 int mbc_anim_push_face(mbc_anim *a, const mbc_face_event *e)
 {
+    uint32_t slot;
     if (!a || !e)
         return MBC_EINVAL;
     if ((e->kind == MBC_FACE_AU && e->index >= a->au_count) ||
         (e->kind == MBC_FACE_FEP && e->index >= a->model.fep_count) || e->kind > MBC_FACE_FEP)
         return MBC_EINDEX;
-    if (a->face_len &&
-        e->start_ms < a->face_q[(a->face_head + a->face_len - 1) % MBC_ANIM_QUEUE_LEN].start_ms)
-        return MBC_EVALUE;
-    if (a->face_len >= MBC_ANIM_QUEUE_LEN)
-        return MBC_ESMALL;
-    a->face_q[(a->face_head + a->face_len) % MBC_ANIM_QUEUE_LEN] = *e;
-    a->face_len++;
-    return MBC_OK;
+    return queue_slot(a->face_len, a->face_head, e->start_ms, face_start, a, &a->face_len, &slot) != MBC_OK
+               ? MBC_ESMALL : (a->face_q[slot] = *e, MBC_OK);
 }
 
 int mbc_anim_push_motion(mbc_anim *a, const mbc_motion_event *e)
 {
+    uint32_t slot;
     if (!a || !e)
         return MBC_EINVAL;
     if ((e->mask & ~(uint32_t)(2 * MBC_MOTION_SCALE - 1)) ||
         ((e->mask & MBC_MOTION_SCALE) && (e->from.scale_q16 <= 0 || e->to.scale_q16 <= 0)))
         return MBC_EVALUE;
-    if (a->motion_len &&
-        e->start_ms < a->motion_q[(a->motion_head + a->motion_len - 1) % MBC_ANIM_QUEUE_LEN].start_ms)
-        return MBC_EVALUE;
-    if (a->motion_len >= MBC_ANIM_QUEUE_LEN)
-        return MBC_ESMALL;
-    a->motion_q[(a->motion_head + a->motion_len) % MBC_ANIM_QUEUE_LEN] = *e;
-    a->motion_len++;
-    return MBC_OK;
+    return queue_slot(a->motion_len, a->motion_head, e->start_ms, motion_start, a, &a->motion_len, &slot) != MBC_OK
+               ? MBC_ESMALL : (a->motion_q[slot] = *e, MBC_OK);
 }
 
 static mbc_q16_t clamp_au(const anim_au *s, mbc_q16_t v)
@@ -323,6 +348,13 @@ void mbc_anim_step(mbc_anim *a)
 }
 
 uint32_t mbc_anim_frame(const mbc_anim *a) { return a->frame; }
+
+void mbc_anim_set_frame(mbc_anim *a, uint32_t frame)
+{
+    a->frame = frame;
+    if (a->face_busy_until < frame)
+        a->face_busy_until = frame;
+}
 
 mbc_q16_t mbc_anim_au_extension(const mbc_anim *a, uint32_t au)
 {

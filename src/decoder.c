@@ -94,12 +94,20 @@ static int update_uv(mbc_decoder *d, const mbc_q16_t *rest)
 
 /* A session header: the frame rate restarts the animation clock, and the
  * texture is used when its size fits this decoder's buffer. */
-static void start_session(mbc_decoder *d, const mbc_bs_session *s)
+static void start_session(mbc_decoder *d, const mbc_bs_session *s, uint32_t tick)
 {
     if (s->fps >= MBC_ANIM_MIN_FPS && s->fps <= MBC_ANIM_MAX_FPS && s->fps != d->fps) {
         d->fps = s->fps;
         (void)mbc_anim_init(d->anim, mbc_anim_size(d->model.vertex_count, d->model.triangle_count),
                             &d->model, d->fps);
+    }
+    /* The animation clock runs in session ticks. A packet is fed when the
+     * clock is at its tick or one frame before; a clock further off (a late
+     * joiner, or one restarted for a new frame rate) takes the packet's. */
+    {
+        uint32_t now = mbc_anim_frame(d->anim);
+        if (now + 1u < tick || now > tick)
+            mbc_anim_set_frame(d->anim, tick);
     }
     d->has_texture = 0;
     d->sink.texture = 0;
@@ -152,7 +160,7 @@ static void on_item(void *user, const mbc_bs_item *it)
     case MBC_BS_SESSION:
         /* repeated session headers (with refresh points) change nothing */
         if (d->new_session || !d->stats.has_session)
-            start_session(d, &it->u.session);
+            start_session(d, &it->u.session, it->tick);
         d->stats.has_session = 1;
         break;
     case MBC_BS_FACE:

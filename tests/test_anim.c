@@ -442,17 +442,25 @@ static void test_init_and_queues(void **state)
     assert_true(mbc_anim_push_face(a, &e) < 0);
     e = fep_event(f.m.fep_count, MBC_Q16(100), 0, 0, 0);
     assert_true(mbc_anim_push_face(a, &e) < 0);
-    /* start times must not decrease; the queue holds MBC_ANIM_QUEUE_LEN */
-    for (k = 0; k < MBC_ANIM_QUEUE_LEN - 1; k++) {
+    /* the queue holds MBC_ANIM_QUEUE_LEN entries in start order */
+    for (k = 0; k < MBC_ANIM_QUEUE_LEN - 2; k++) {
         e = au_event(0, MBC_Q16(100), 1000u + 10u * (uint32_t)k, 0, 0);
         assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
     }
-    e = au_event(0, MBC_Q16(100), 999, 0, 0);
-    assert_int_equal(mbc_anim_push_face(a, &e), MBC_EVALUE);
-    e = au_event(0, MBC_Q16(100), 1310, 0, 0); /* the same start as the last one is fine */
+    e = au_event(0, MBC_Q16(100), 999, 0, 0);      /* earlier: inserted first */
     assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
-    e = au_event(0, MBC_Q16(100), 5000, 0, 0);
+    e = au_event(0, MBC_Q16(100), 1300, 0, 0); /* the same start as the last one is fine */
+    assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
+    e = au_event(0, MBC_Q16(100), 5000, 0, 0);     /* full, and it would be the latest */
     assert_int_equal(mbc_anim_push_face(a, &e), MBC_ESMALL);
+    {
+        /* a corrupt far-future entry is evicted by an earlier event once the queue is full */
+        mbc_anim *b = malloc(f.size);
+        memcpy(b, a, f.size);
+        e = au_event(1, MBC_Q16(100), 1001, 0, 0);
+        assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
+        free(b);
+    }
     memset(&me, 0, sizeof me);
     mbc_pose_identity(&me.from);
     mbc_pose_identity(&me.to);

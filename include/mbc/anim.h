@@ -84,9 +84,13 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps);
  * 3 * vertex_count values. Resets every AU to stationary. */
 int mbc_anim_set_rest(mbc_anim *a, const mbc_q16_t *xyz_q16, uint32_t vertex_count);
 
-/* Queue an event; events of one queue must come in non-decreasing start
- * time (MBC_EVALUE otherwise), up to MBC_ANIM_QUEUE_LEN pending (MBC_ESMALL).
- * An event whose start lies in the past starts at the next frame. */
+/* Queue an event. Each queue keeps its entries in start order (an event
+ * that starts earlier than queued ones is inserted before them, after
+ * those with the same start). A full queue (MBC_ANIM_QUEUE_LEN entries)
+ * drops its latest entry for an earlier new one, and refuses a new one
+ * that would be the latest (MBC_ESMALL). An event whose start lies in the
+ * past starts at the next frame. MBC_EINDEX: AU / FEP not in the model;
+ * MBC_EVALUE: bad motion mask or scale. */
 int mbc_anim_push_face(mbc_anim *a, const mbc_face_event *e);
 int mbc_anim_push_motion(mbc_anim *a, const mbc_motion_event *e);
 /* Drop every pending event of both queues (the state stays where it is). */
@@ -103,6 +107,9 @@ int mbc_anim_set_state(mbc_anim *a, const mbc_q16_t *au_q16, uint32_t au_count, 
 /* Advance one frame: start due events, apply eq 6.1-6.2 to every AU and the
  * motion interpolation to the pose. Work: O(AUs + events started). */
 void mbc_anim_step(mbc_anim *a);
+/* Set the frame clock (a receiver joining a session late takes the
+ * session's time from the packet); the state is unchanged. */
+void mbc_anim_set_frame(mbc_anim *a, uint32_t frame);
 /* Current frame number (0 after init; +1 per mbc_anim_step). */
 uint32_t mbc_anim_frame(const mbc_anim *a);
 /* Current extension (percent Q16.16) of AU i, and the current pose. */
