@@ -302,20 +302,20 @@ static void test_late_join(void **state)
     (void)state;
     late_join("octa.mbm", 25);
     late_join("generic_head.mbm", 25);
-    /* Known bug (reported): a receiver whose first session header says
-     * another frame rate than the decoder's 25 fps restarts its animation
-     * clock at that packet, so joining a 20 fps session late never
-     * recovers. MBC_TEST_KNOWN_BUGS=1 runs it; drop the condition once
-     * src/decoder.c keeps the clock. */
+    /* Known bug (open): a receiver whose first session header says another
+     * frame rate than the decoder's 25 fps re-initialises its animation
+     * engine at that packet; the clock now takes the packet's tick, but
+     * joining a 20 fps session late still does not recover by the next
+     * refresh point (cause not found yet). MBC_TEST_KNOWN_BUGS=1 runs it;
+     * drop the condition once it passes. */
     if (getenv("MBC_TEST_KNOWN_BUGS"))
         late_join("generic_head.mbm", 20);
 }
 
-/* Known bug (reported): a packet that passes every check but carries an
- * event far in the future (what a CRC-16 miss on a damaged packet, or a
- * faulty sender, produces) blocks the facial queue until that time: later
- * events are dropped as out of order, and refresh points do not clear the
- * queue, so the picture never recovers. MBC_TEST_KNOWN_BUGS=1 runs it. */
+/* A packet that passes every check but carries an event far in the future
+ * (what a CRC-16 miss on a damaged packet, or a faulty sender, produces)
+ * must not block the facial queue: later events go before it (the queues
+ * keep start order), so the picture recovers at the next refresh point. */
 static void test_far_future_event(void **state)
 {
     fixture f;
@@ -329,8 +329,6 @@ static void test_far_future_event(void **state)
     size_t n, o = 0;
     int k, i;
     (void)state;
-    if (!getenv("MBC_TEST_KNOWN_BUGS"))
-        skip();
     fixture_open(&f, "octa.mbm", 25);
     k = f.s->n / 3;
     while (k < f.s->n && f.pk[k].refresh)
