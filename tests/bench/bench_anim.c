@@ -79,7 +79,7 @@ int main(int argc, char **argv)
     mbc_persp_init_fovy(&p, 4 * 65536, 9 * 65536, 5461 /* 30 degrees */, 176, 144);
     for (f = 0; f < FRAMES; f++)
         bench_frame(a, &view, &p, m.vertex_count);
-    printf("frames %d vertices %u triangles %u aus %u\n", FRAMES, m.vertex_count, m.triangle_count, m.au_count);
+    printf("FRAMES %d\nvertices %u triangles %u aus %u\n", FRAMES, m.vertex_count, m.triangle_count, m.au_count);
     free(a);
     free(buf);
     return 0;
