@@ -21,7 +21,10 @@ $(FW_GEN)/stream.mbc: $(BUILD)/linux/mbc-enc $(MODELS_OUT)/generic_head.mbm mode
 	$(BUILD)/linux/mbc-enc $(MODELS_OUT)/generic_head.mbm models/demo_10s.anim --texture $(BUILD)/demo/head_texture.png -o $@
 $(FW_STREAM_C): $(FW_GEN)/stream.mbc $(VENV)/.stamp
 	cd tools && ../$(VPY) -m mbc_pack.csource $(abspath $<) --name fw_stream -o $(abspath $@)
-FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections \
+# The firmware renders RGB565 textures to RGB565 bands with nearest sampling:
+# the other rasteriser variants are compiled out (docs/rendering.md).
+FW_RENDER_MODES := -DMBC_RENDER_NO_TEX888 -DMBC_RENDER_NO_OUT888 -DMBC_RENDER_NO_BILINEAR
+FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) \
                -fno-unwind-tables -fno-asynchronous-unwind-tables $(WARN) -Iinclude -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN)
 FW_LDFLAGS   = -nostartfiles -T $(FW_DIR)/mps2.ld -Wl,--gc-sections \
                -Wl,--defsym=FLASH_BUDGET=$(FW_FLASH_BUDGET) -Wl,--defsym=RAM_BUDGET=$(FW_RAM_BUDGET) \
