@@ -14,13 +14,17 @@ FW_STACK_SIZE   := 8192
 FW_RAM_TARGET   := 98304
 FW_CORE_FLASH_TARGET := 32768
 # The bitstream in flash: the demo script with the painted texture.
-FW_GEN      := $(BUILD)/fw-gen
+FW_GEN      ?= $(BUILD)/fw-gen
 FW_STREAM_C := $(FW_GEN)/fw_stream.c
+# A cross build of the host scenario (test-armhf) takes the stream the
+# native build generated (FW_GEN_PREBUILT=1): mbc-enc runs on the host.
+ifndef FW_GEN_PREBUILT
 $(FW_GEN)/stream.mbc: $(BUILD)/linux/mbc-enc $(MODELS_OUT)/generic_head.mbm models/demo_10s.anim $(BUILD)/demo/head_texture.png
 	@mkdir -p $(@D)
 	$(BUILD)/linux/mbc-enc $(MODELS_OUT)/generic_head.mbm models/demo_10s.anim --texture $(BUILD)/demo/head_texture.png -o $@
 $(FW_STREAM_C): $(FW_GEN)/stream.mbc $(VENV)/.stamp
 	cd tools && ../$(VPY) -m mbc_pack.csource $(abspath $<) --name fw_stream -o $(abspath $@)
+endif
 # The firmware renders RGB565 textures to RGB565 bands with nearest sampling:
 # the other rasteriser variants are compiled out (docs/rendering.md).
 FW_RENDER_MODES := -DMBC_RENDER_NO_TEX888 -DMBC_RENDER_NO_OUT888 -DMBC_RENDER_NO_BILINEAR
