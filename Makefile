@@ -166,7 +166,7 @@ ARMHF_PREFIX := arm-linux-gnueabihf-
 ARMHF_RUN    := qemu-arm -L /usr/arm-linux-gnueabihf
 test-armhf: models $(BUILD)/fw-host/fw-host
 	$(MAKE) BUILD=$(BUILD)/armhf CROSS_COMPILE=$(ARMHF_PREFIX) MODELS_OUT=$(abspath $(MODELS_OUT)) \
-	    VENV=$(abspath $(VENV)) TEST_RUNNER="$(ARMHF_RUN)" TEST_EXCLUDE=test_ref_render \
+	    VENV=$(abspath $(VENV)) TEST_RUNNER="$(ARMHF_RUN)" TEST_EXCLUDE="test_ref_render test_conformance" \
 	    FW_GEN=$(abspath $(BUILD)/fw-gen) FW_GEN_PREBUILT=1 test-c $(BUILD)/armhf/fw-host/fw-host
 	$(BUILD)/fw-host/fw-host > $(BUILD)/fw-host/frames.txt
 	$(ARMHF_RUN) $(BUILD)/armhf/fw-host/fw-host > $(BUILD)/armhf/fw-host/frames.txt

@@ -66,3 +66,8 @@ ref-coverage: $(REF_TOOL)
 	done; done
 
 .DEFAULT_GOAL := $(OSMESA_SAVED_GOAL)
+
+# Conformance of the receiver's renderer against the oracle on the generic head.
+$(BUILD)/tests/test_conformance: tests/test_conformance.c $(REF_OBJ) $(LIB) $(TEST_SUPPORT_OBJ) $(OSMESA_HDRS) $(wildcard tests/support/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -Itests -Isrc -I$(OSMESA_DIR) -o $@ $< $(REF_OBJ) $(TEST_SUPPORT_OBJ) $(LIB) $(TEST_LIBS) $(REF_LINK_LIBS) $(LDFLAGS)
