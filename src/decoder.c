@@ -34,10 +34,10 @@ struct mbc_decoder {
     uint8_t *tri_flags;               /* 1 a triangle (seam / pole corrections) */
     uint16_t *tris;                   /* 3 a triangle, copied from the model */
     mbc_q16_t *eye_q16;               /* 3 a vertex, eye space */
-    int16_t *eye_normal_q14;          /* 3 a vertex */
     mbc_q16_t *shape_ctrl_q16;        /* 3 a vertex: model-update control displacements */
     uint8_t *shape_mask;              /* 1 bit a vertex */
-    mbc_q16_t *shape_out_q16;         /* 3 a vertex: the person's rest mesh */
+    mbc_q16_t *shape_out_q16;         /* the person's rest mesh while it is rebuilt: the
+                                         eye-space buffer, free between renders */
 };
 
 static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
@@ -65,8 +65,8 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
     part[6] = align8(nt);
     part[7] = align8(nt * 3u * 2u);
     part[8] = align8(nv * 3u * 4u);
-    part[9] = align8(nv * 3u * 2u);
-    part[10] = align8(nv * 3u * 4u) * 2u + align8((nv + 7u) / 8u);  /* ctrl + out + mask */
+    part[9] = 0;                      /* (normals stay in model space) */
+    part[10] = align8(nv * 3u * 4u) + align8((nv + 7u) / 8u);        /* ctrl + mask */
     part[11] = 0;
 }
 
@@ -234,12 +234,9 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     off += part[7];
     d->eye_q16 = (mbc_q16_t *)(void *)(base + off);
     off += part[8];
-    d->eye_normal_q14 = (int16_t *)(void *)(base + off);
-    off += part[9];
     d->shape_ctrl_q16 = (mbc_q16_t *)(void *)(base + off);
     off += align8((size_t)m->vertex_count * 12u);
-    d->shape_out_q16 = (mbc_q16_t *)(void *)(base + off);
-    off += align8((size_t)m->vertex_count * 12u);
+    d->shape_out_q16 = d->eye_q16;
     d->shape_mask = base + off;
     for (i = 0; i < m->triangle_count; i++)
         mbc_model_triangle(m, i, d->tris + 3u * i);
@@ -322,16 +319,21 @@ int mbc_decoder_set_output(mbc_decoder *d, void *buf0, void *buf1, size_t stride
     return mbc_render_set_output(d->render, buf0, buf1, stride, whole_frame, fn, user);
 }
 
-/* Model -> world (the head's global motion) -> eye space, positions and
- * normals (normals rotate without the pose's scale). */
-static void to_eye_space(mbc_decoder *d)
+/* Light from the upper left, in front of the face: the unit vector towards
+ * it in eye space (the camera looks along +z), Q2.14. */
+static const int16_t light_eye_q14[3] = { -4681, 7022, -13652 };
+
+/* Model -> world (the head's global motion) -> eye space for the positions.
+ * The normals stay in model space: the light goes the other way instead,
+ * through the transpose of the rotation (n . l is the same in both spaces),
+ * which saves a normal array and a transform per vertex. */
+static void to_eye_space(mbc_decoder *d, int16_t light_model_q14[3])
 {
     static const mbc_camera camera = { { 0, 0, VIEW_DISTANCE_Q16 }, 0, 0 };
     const mbc_q16_t *pos = mbc_anim_positions(d->anim);
-    const int16_t *nrm = mbc_anim_normals_q14(d->anim);
     mbc_mat4 view, model, mv, rot;
     mbc_pose pose;
-    uint32_t i;
+    uint32_t i, k;
     mbc_anim_pose(d->anim, &pose);
     mbc_camera_matrix(&camera, &view);
     mbc_pose_matrix(&pose, &model);
@@ -340,16 +342,12 @@ static void to_eye_space(mbc_decoder *d)
     pose.translate_q16[0] = pose.translate_q16[1] = pose.translate_q16[2] = 0;
     mbc_pose_matrix(&pose, &model);
     mbc_mat4_mul(&view, &model, &rot);
-    for (i = 0; i < d->model.vertex_count; i++) {
-        mbc_q16_t n[3], r[3];
+    for (i = 0; i < d->model.vertex_count; i++)
         mbc_mat4_apply(&mv, pos + 3u * i, d->eye_q16 + 3u * i);
-        n[0] = nrm[3u * i];
-        n[1] = nrm[3u * i + 1u];
-        n[2] = nrm[3u * i + 2u];
-        mbc_mat4_apply_dir(&rot, n, r);       /* Q2.14 in, Q2.14 out */
-        d->eye_normal_q14[3u * i] = (int16_t)mbc_clamp32(r[0], -16384, 16384);
-        d->eye_normal_q14[3u * i + 1u] = (int16_t)mbc_clamp32(r[1], -16384, 16384);
-        d->eye_normal_q14[3u * i + 2u] = (int16_t)mbc_clamp32(r[2], -16384, 16384);
+    for (k = 0; k < 3; k++) {
+        int64_t acc = (int64_t)rot.m[0][k] * light_eye_q14[0] + (int64_t)rot.m[1][k] * light_eye_q14[1] +
+                      (int64_t)rot.m[2][k] * light_eye_q14[2];
+        light_model_q14[k] = (int16_t)mbc_clamp32(mbc_sat32(mbc_shr_round64(acc, 16)), -16384, 16384);
     }
 }
 
@@ -360,7 +358,7 @@ int mbc_decoder_render_begin(mbc_decoder *d)
     int err;
     if (!d)
         return MBC_EINVAL;
-    to_eye_space(d);
+    to_eye_space(d, p.light_dir_q14);
     p.texture = d->has_texture ? &d->texture : 0;
     p.flags = MBC_RENDER_LIGHT | (d->cfg.bilinear ? MBC_RENDER_BILINEAR : 0u);
     p.clear_rgb[0] = 38;
@@ -369,10 +367,6 @@ int mbc_decoder_render_begin(mbc_decoder *d)
     p.colour_rgb[0] = 224;            /* the untextured head: a skin tone */
     p.colour_rgb[1] = 178;
     p.colour_rgb[2] = 150;
-    /* light from the upper left, in front of the face (towards -z in eye space) */
-    p.light_dir_q14[0] = -4681;
-    p.light_dir_q14[1] = 7022;
-    p.light_dir_q14[2] = -13652;
     p.ambient = 96;
     p.diffuse = 176;
     if ((err = mbc_render_begin(d->render, &p)) != MBC_OK)
@@ -380,7 +374,7 @@ int mbc_decoder_render_begin(mbc_decoder *d)
     mesh.vertex_count = d->model.vertex_count;
     mesh.triangle_count = d->model.triangle_count;
     mesh.pos_q16 = d->eye_q16;
-    mesh.normal_q14 = d->eye_normal_q14;
+    mesh.normal_q14 = mbc_anim_normals_q14(d->anim);   /* model space, like the light */
     mesh.intensity = 0;
     mesh.uv = d->uv;
     mesh.tris = d->tris;
