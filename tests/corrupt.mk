@@ -12,7 +12,7 @@ CORRUPT_OBJ := $(BUILD)/linux/corrupt.o
 
 $(CORRUPT_OBJ): ports/linux/corrupt.c ports/linux/corrupt.h $(wildcard include/mbc/*.h)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_ALL) -Iports/linux -c -o $@ $<
+	$(CC) $(CFLAGS_ALL) -Isrc -Iports/linux -c -o $@ $<
 
 $(BUILD)/linux/mbc-corrupt: ports/linux/mbc_corrupt.c $(CORRUPT_OBJ) $(BUILD)/linux/host_util.o \
                             $(BUILD)/linux/image_io.o $(LIB)

@@ -27,6 +27,7 @@
 #include "corrupt.h"
 #include "mbc/anim.h"
 #include "mbc/decoder.h"
+#include "crc32.h"
 
 #define STREAM_S 24
 #define FRAME_W 64
@@ -386,25 +387,12 @@ static void dec_open(dec *x, const mbc_model *m)
     assert_int_equal(mbc_decoder_set_output(x->d, x->frame, NULL, FRAME_W * 3, 1, NULL, NULL), MBC_OK);
 }
 
-static uint32_t crc32_of(const void *p, size_t n)
+/* CRC-32 of the core (src/crc32.c, zlib's polynomial): one implementation for all. */
+static uint32_t frame_crc32(const void *p, size_t n)
 {
-    static uint32_t table[256];
-    const uint8_t *b = p;
-    uint32_t c = 0xFFFFFFFFu;
-    size_t i;
-    if (!table[1]) {
-        for (i = 0; i < 256; i++) {
-            uint32_t v = (uint32_t)i;
-            int k;
-            for (k = 0; k < 8; k++)
-                v = (v >> 1) ^ (0xEDB88320u & (0u - (v & 1u)));
-            table[i] = v;
-        }
-    }
-    for (i = 0; i < n; i++)
-        c = table[(c ^ b[i]) & 0xFFu] ^ (c >> 8);
-    return ~c;
+    return mbc_crc32(0, (const uint8_t *)p, n);
 }
+
 
 /* Checksum of the decoder's animation state (the whole engine block:
  * AU state, queues, pose, deformed mesh) and of its statistics other than
@@ -412,13 +400,13 @@ static uint32_t crc32_of(const void *p, size_t n)
 static uint32_t state_sum(const dec *x, const mbc_model *m)
 {
     mbc_decoder_stats st;
-    uint32_t c = crc32_of(mbc_decoder_anim(x->d), mbc_anim_size(m->vertex_count, m->triangle_count));
+    uint32_t c = frame_crc32(mbc_decoder_anim(x->d), mbc_anim_size(m->vertex_count, m->triangle_count));
     mbc_decoder_get_stats(x->d, &st);
-    c ^= crc32_of(&st.packets, sizeof st.packets) * 3u;
-    c ^= crc32_of(&st.lost, sizeof st.lost) * 5u;
-    c ^= crc32_of(&st.frames, sizeof st.frames) * 7u;
-    c ^= crc32_of(&st.bytes, sizeof st.bytes) * 11u;
-    c ^= crc32_of(&st.events_dropped, sizeof st.events_dropped) * 13u;
+    c ^= frame_crc32(&st.packets, sizeof st.packets) * 3u;
+    c ^= frame_crc32(&st.lost, sizeof st.lost) * 5u;
+    c ^= frame_crc32(&st.frames, sizeof st.frames) * 7u;
+    c ^= frame_crc32(&st.bytes, sizeof st.bytes) * 11u;
+    c ^= frame_crc32(&st.events_dropped, sizeof st.events_dropped) * 13u;
     c ^= (uint32_t)st.has_session * 17u + (uint32_t)st.tex_pieces * 19u + mbc_decoder_fps(x->d) * 23u;
     return c;
 }

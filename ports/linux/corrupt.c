@@ -7,6 +7,7 @@
 
 #include "mbc/bitstream.h"
 #include "mbc/decoder.h"
+#include "crc32.h"
 #include "mbc/error.h"
 
 /* ---- packets of a clean stream ------------------------------------------------- */
@@ -214,24 +215,12 @@ typedef struct run {
     uint8_t *frame;
 } run;
 
-static uint32_t crc32_buf(const uint8_t *p, size_t n)
+/* CRC-32 of the core (src/crc32.c, zlib's polynomial): one implementation for all. */
+static uint32_t frame_crc32(const void *p, size_t n)
 {
-    static uint32_t table[256];
-    uint32_t c = 0xFFFFFFFFu;
-    size_t i;
-    if (!table[1]) {
-        for (i = 0; i < 256; i++) {
-            uint32_t v = (uint32_t)i;
-            int k;
-            for (k = 0; k < 8; k++)
-                v = (v >> 1) ^ (0xEDB88320u & (0u - (v & 1u)));
-            table[i] = v;
-        }
-    }
-    for (i = 0; i < n; i++)
-        c = table[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
-    return ~c;
+    return mbc_crc32(0, (const uint8_t *)p, n);
 }
+
 
 static int run_open(run *r, const mbc_model *m, const uint8_t *s, size_t len, unsigned w, unsigned h)
 {
@@ -294,14 +283,14 @@ static uint32_t digest(const mbc_model *m, run *a, unsigned w, unsigned h)
     v[4] = (uint32_t)p.translate_q16[1];
     v[5] = (uint32_t)p.translate_q16[2];
     v[6] = (uint32_t)p.scale_q16;
-    v[7] = crc32_buf(a->frame, (size_t)w * h * 3);
+    v[7] = frame_crc32(a->frame, (size_t)w * h * 3);
     for (i = 0; i < 8; i++, k += 4) {
         buf[k] = (uint8_t)v[i];
         buf[k + 1] = (uint8_t)(v[i] >> 8);
         buf[k + 2] = (uint8_t)(v[i] >> 16);
         buf[k + 3] = (uint8_t)(v[i] >> 24);
     }
-    return crc32_buf(buf, k);
+    return frame_crc32(buf, k);
 }
 
 /* One frame: packets due, eq 6.1-6.2, the picture. MBC_OK or the render error. */
