@@ -101,13 +101,15 @@ static void start_session(mbc_decoder *d, const mbc_bs_session *s, uint32_t tick
         (void)mbc_anim_init(d->anim, mbc_anim_size(d->model.vertex_count, d->model.triangle_count),
                             &d->model, d->fps);
     }
-    /* The animation clock runs in session ticks. A packet is fed when the
-     * clock is at its tick or one frame before; a clock further off (a late
-     * joiner, or one restarted for a new frame rate) takes the packet's. */
+    /* The animation clock runs in session ticks and shows the last frame
+     * computed. A packet of tick T is fed before frame T is computed (clock
+     * T-1, docs/bitstream.md §4), at the latest just after (clock T); a
+     * clock further off (a late joiner, or one restarted for a new frame
+     * rate) is set to T-1, where a receiver fed from the start would be. */
     {
         uint32_t now = mbc_anim_frame(d->anim);
         if (now + 1u < tick || now > tick)
-            mbc_anim_set_frame(d->anim, tick);
+            mbc_anim_set_frame(d->anim, tick ? tick - 1u : 0u);
     }
     d->has_texture = 0;
     d->sink.texture = 0;

@@ -133,7 +133,10 @@ static void fixture_open(fixture *f, const char *model, uint32_t fps)
     if (f->refreshes < STREAM_S / 3)
         printf("    %s: only %u refresh points in %zu packets\n", model, f->refreshes, f->n);
     if (getenv("TC_DUMP")) {
-        FILE *o = fopen(getenv("TC_DUMP"), "wb");
+        char path[512];
+        FILE *o;
+        snprintf(path, sizeof path, "%s.%s.%u.mbc", getenv("TC_DUMP"), model, (unsigned)fps);
+        o = fopen(path, "wb");
         if (o) {
             fwrite(f->s->buf, 1, f->s->len, o);
             fclose(o);
@@ -303,14 +306,9 @@ static void test_late_join(void **state)
     (void)state;
     late_join("octa.mbm", 25);
     late_join("generic_head.mbm", 25);
-    /* Known bug (open): a receiver whose first session header says another
-     * frame rate than the decoder's 25 fps re-initialises its animation
-     * engine at that packet; the clock now takes the packet's tick, but
-     * joining a 20 fps session late still does not recover by the next
-     * refresh point (cause not found yet). MBC_TEST_KNOWN_BUGS=1 runs it;
-     * drop the condition once it passes. */
-    if (getenv("MBC_TEST_KNOWN_BUGS"))
-        late_join("generic_head.mbm", 20);
+    /* a session at another frame rate than the decoder's default (25 fps):
+     * the animation engine is re-initialised and its clock set to T-1 */
+    late_join("generic_head.mbm", 20);
 }
 
 /* A packet that passes every check but carries an event far in the future
