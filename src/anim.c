@@ -16,8 +16,8 @@ size_t mbc_anim_size(uint32_t max_vertices, uint32_t max_triangles)
     return sizeof(mbc_anim) + (size_t)max_vertices * ANIM_BYTES_PER_VERTEX;
 }
 
-/* Cache each AU's definition and its rest vector D = V_effect - V_attach
- * (eq 6.3-6.5) from the current rest mesh. */
+/* Cache each AU's rest vector D = V_effect - V_attach (eq 6.3-6.5) from
+ * the current rest mesh. */
 static void cache_aus(mbc_anim *a)
 {
     const mbc_q16_t *rest = anim_rest(a);
@@ -27,8 +27,6 @@ static void cache_aus(mbc_anim *a)
         anim_au *s = &a->au[i];
         for (k = 0; k < 3; k++)
             s->rest_vec_q16[k] = rest[3u * s->effect + (uint32_t)k] - rest[3u * s->attach + (uint32_t)k];
-        s->cur_q16 = s->dst_q16 = s->stat_q16;
-        s->finish = 0;
     }
 }
 
@@ -64,6 +62,8 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
         s->min_q16 = (mbc_q16_t)info.min_pct * MBC_Q16_ONE;
         s->max_q16 = (mbc_q16_t)info.max_pct * MBC_Q16_ONE;
         s->stat_q16 = (mbc_q16_t)info.stationary_pct * MBC_Q16_ONE;
+        s->cur_q16 = s->dst_q16 = s->stat_q16;
+        s->finish = 0;
         s->influence_first = info.influence_first;
         s->influence_count = info.influence_count;
     }
@@ -319,22 +319,56 @@ static void update_pose(mbc_anim *a, uint32_t now)
     }
 }
 
-int mbc_anim_set_state(mbc_anim *a, const mbc_q16_t *au_q16, uint32_t au_count, const mbc_pose *pose)
+void mbc_anim_get_state(const mbc_anim *a, mbc_anim_state *s)
 {
     uint32_t i;
-    if (!a || !au_q16 || !pose || au_count != a->au_count || pose->scale_q16 <= 0)
-        return MBC_EINVAL;
-    for (i = 0; i < au_count; i++) {
-        anim_au *s = &a->au[i];
-        s->cur_q16 = s->dst_q16 = clamp_au(s, au_q16[i]);
-        s->finish = a->frame;
+    for (i = 0; i < a->au_count; i++) {
+        const anim_au *u = &a->au[i];
+        s->au_q16[i] = u->cur_q16;
+        s->au_dst_q16[i] = u->dst_q16;
+        s->au_finish[i] = u->cur_q16 != u->dst_q16 ? u->finish : a->frame;
     }
-    a->pose = *pose;
-    for (i = 0; i < ANIM_CHANNELS; i++)
-        a->chan[i].active = 0;
-    /* the facial queue counts as busy for one return time, then runs out as usual */
-    a->resting = 0;
-    a->face_busy_until = a->frame + a->rest_return_frames;
+    s->pose = s->pose_from = s->pose_to = a->pose;
+    for (i = 0; i < ANIM_CHANNELS; i++) {
+        const anim_channel *ch = &a->chan[i];
+        s->pose_start[i] = s->pose_finish[i] = a->frame;
+        if (ch->active && ch->finish > a->frame) {
+            set_pose_component(&s->pose_from, i, ch->from);
+            set_pose_component(&s->pose_to, i, ch->to);
+            s->pose_start[i] = ch->start;
+            s->pose_finish[i] = ch->finish;
+        }
+    }
+    /* a busy time in the past means the same at any past frame */
+    s->face_busy_until = a->face_busy_until > a->frame ? a->face_busy_until : a->frame;
+    s->resting = (uint8_t)a->resting;
+}
+
+int mbc_anim_set_state(mbc_anim *a, const mbc_anim_state *s, uint32_t au_first, uint32_t au_n, int with_pose)
+{
+    uint32_t i;
+    if (!a || !s || au_first > a->au_count || au_n > a->au_count - au_first ||
+        (with_pose && (s->pose.scale_q16 <= 0 || s->pose_to.scale_q16 <= 0)))
+        return MBC_EINVAL;
+    for (i = au_first; i < au_first + au_n; i++) {
+        anim_au *u = &a->au[i];
+        u->cur_q16 = clamp_au(u, s->au_q16[i]);
+        u->dst_q16 = s->au_finish[i] > a->frame ? clamp_au(u, s->au_dst_q16[i]) : u->cur_q16;
+        u->finish = s->au_finish[i] > a->frame ? s->au_finish[i] : a->frame;
+    }
+    if (!with_pose)
+        return MBC_OK;
+    a->pose = s->pose;
+    for (i = 0; i < ANIM_CHANNELS; i++) {
+        anim_channel *ch = &a->chan[i];
+        ch->active = s->pose_finish[i] > a->frame && s->pose_start[i] < s->pose_finish[i];
+        ch->from = pose_component(&s->pose_from, i);
+        ch->to = pose_component(&s->pose_to, i);
+        ch->start = s->pose_start[i];
+        ch->finish = s->pose_finish[i];
+    }
+    a->face_busy_until = s->face_busy_until;
+    a->resting = s->resting ? 1u : 0u;
     return MBC_OK;
 }
 

@@ -9,7 +9,7 @@
 /* Per vertex: normal accumulator xyz (int64: exact sums of face cross
  * products), rest xyz, deformed xyz (int32), normal xyz (int16). */
 #define ANIM_BYTES_PER_VERTEX (3 * 8 + 3 * 4 + 3 * 4 + 3 * 2)
-#define ANIM_CHANNELS 7
+#define ANIM_CHANNELS MBC_POSE_CHANNELS
 #define ANIM_MAX_VALENCE 120      /* neighbours of a vertex (faces around it): sums fit int64 */           /* rot x, y, z, translate x, y, z, scale */
 
 typedef struct anim_au {

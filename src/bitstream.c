@@ -144,29 +144,19 @@ static int do_motion(run_ctx *r)
 static int do_refresh(run_ctx *r)
 {
     bs_refresh_q q;
-    mbc_bs_refresh *f = &r->p->item.u.refresh;
-    mbc_pose pose;
-    uint32_t i;
-    int32_t v;
     TRY(bs_seg_refresh(&r->p->rdio.io, &r->p->coder, r->lim, &q));
-    mbc_pose_identity(&pose);
-    for (i = 0; i < BS_CHANNELS; i++) {
-        TRY(bs_deq_channel(r->s, i, q.pose[i], &v));
-        bs_pose_set(&pose, i, v);
-    }
-    for (i = 0; i < r->lim->au_count; i++)
-        TRY(bs_deq_au(r->s, q.au[i], &v));
+    /* the item is scratch in pass 1 (checks only) and filled in pass 2 */
+    memset(&r->p->item, 0, sizeof(r->p->item));
+    TRY(bs_deq_refresh(r->s, &q, &r->p->item.u.refresh.state));
     if (!r->sink)
         return MBC_OK;
-    memset(f, 0, sizeof(*f));
-    f->au_count = (uint16_t)r->lim->au_count;
-    for (i = 0; i < r->lim->au_count; i++)
-        (void)bs_deq_au(r->s, q.au[i], &f->au_q16[i]);
-    f->pose = pose;
-    f->shape_generation = (uint8_t)q.shape_gen;
-    f->shape_pieces = (uint16_t)q.shape_pieces;
-    f->tex_generation = (uint8_t)q.tex_gen;
-    f->tex_pieces = (uint16_t)q.tex_pieces;
+    r->p->item.u.refresh.au_first = (uint16_t)q.au_first;
+    r->p->item.u.refresh.au_n = (uint16_t)q.au_n;
+    r->p->item.u.refresh.has_pose = q.au_first == 0;
+    r->p->item.u.refresh.shape_generation = (uint8_t)q.shape_gen;
+    r->p->item.u.refresh.shape_pieces = (uint16_t)q.shape_pieces;
+    r->p->item.u.refresh.tex_generation = (uint8_t)q.tex_gen;
+    r->p->item.u.refresh.tex_pieces = (uint16_t)q.tex_pieces;
     emit(r, MBC_BS_REFRESH, q.tick);
     return MBC_OK;
 }

@@ -85,3 +85,34 @@ int32_t bs_pose_get(const mbc_pose *p, unsigned c)
 {
     return c < 3 ? p->rot[c] : c < 6 ? p->translate_q16[c - 3] : p->scale_q16;
 }
+
+int bs_deq_refresh(const mbc_bs_session *s, const bs_refresh_q *q, mbc_anim_state *st)
+{
+    uint32_t i, frame = q->tick ? q->tick - 1u : 0u;
+    int rc;
+    for (i = q->au_first; i < q->au_first + q->au_n; i++) {
+        if ((rc = bs_deq_au(s, q->au[i], &st->au_q16[i])) != MBC_OK ||
+            (rc = bs_deq_au(s, q->au_dst[i], &st->au_dst_q16[i])) != MBC_OK)
+            return rc;
+        st->au_finish[i] = frame + q->au_left[i];
+    }
+    if (q->au_first != 0)
+        return MBC_OK;
+    mbc_pose_identity(&st->pose);
+    mbc_pose_identity(&st->pose_to);
+    /* a moving channel goes on from its value now */
+    for (i = 0; i < BS_CHANNELS; i++) {
+        int32_t v, to;
+        if ((rc = bs_deq_channel(s, i, q->pose[i], &v)) != MBC_OK ||
+            (rc = bs_deq_channel(s, i, q->pose_to[i], &to)) != MBC_OK)
+            return rc;
+        bs_pose_set(&st->pose, i, v);
+        bs_pose_set(&st->pose_to, i, to);
+        st->pose_start[i] = frame;
+        st->pose_finish[i] = frame + q->pose_left[i];
+    }
+    st->pose_from = st->pose;
+    st->face_busy_until = frame + q->busy_left;
+    st->resting = (uint8_t)q->resting;
+    return MBC_OK;
+}

@@ -37,6 +37,10 @@ int bs_deq_au(const mbc_bs_session *s, int32_t q, mbc_q16_t *v);
 int bs_deq_fep(const mbc_bs_session *s, int32_t q, mbc_q16_t *v); /* clamped to 0..100 % */
 int bs_deq_channel(const mbc_bs_session *s, unsigned c, int32_t q, int32_t *v);
 void bs_pose_set(mbc_pose *p, unsigned c, int32_t v);
+/* A REFRESH segment (its AUs; with au_first 0 also the pose and the queue
+ * timers) into the animation state of frame max(tick - 1, 0): the parser's
+ * item and the writer's own receiver model both use this one. */
+int bs_deq_refresh(const mbc_bs_session *s, const bs_refresh_q *q, mbc_anim_state *st);
 int32_t bs_pose_get(const mbc_pose *p, unsigned c);
 
 #endif

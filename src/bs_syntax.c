@@ -29,8 +29,15 @@ void bs_coder_init(bs_coder *c, uint32_t packet_tick, const bs_limits *lim)
         bs_sctx_init(&x->m_abs[i]);
         bs_sctx_init(&x->m_delta[i]);
         bs_sctx_init(&x->rf_pose[i]);
+        bs_sctx_init(&x->rf_to[i]);
+        mbc_bitmodel_init(&x->rf_pmoving[i]);
     }
     bs_sctx_init(&x->rf_au);
+    bs_sctx_init(&x->rf_dst);
+    mbc_bitmodel_init(&x->rf_moving);
+    mbc_bitmodel_init(&x->rf_resting);
+    mbc_bitmodel_init(&x->rf_same_left);
+    bs_uctx_init(&x->rf_left);
     bs_sctx_init(&x->disp);
     for (i = 0; i < 2; i++)
         for (k = 0; k < 3; k++)
@@ -48,6 +55,7 @@ void bs_coder_init(bs_coder *c, uint32_t packet_tick, const bs_limits *lim)
         c->pred.m_seen[i] = 0;
     }
     c->pred.shape_vertex = -1;
+    c->pred.rf_left = 0;
 }
 
 int bs_seg_type(bs_io *io, bs_coder *c, uint32_t *type)
@@ -176,20 +184,65 @@ int bs_seg_motion(bs_io *io, bs_coder *c, const bs_limits *lim, bs_motion_q *e)
     return code_duration(io, c, &e->dur);
 }
 
+/* A transition still running at a refresh point: a flag, then where it goes
+ * (relative to the value now) and in how many frames (1 ..); AUs moved by
+ * one FEP share their finish, so an AU may say "as the previous one". */
+static int code_moving(bs_io *io, mbc_bitmodel *flag, bs_sctx *to_ctx, bs_coder *c, uint32_t *prev_left,
+                       int32_t now, int32_t *to, uint32_t *left)
+{
+    uint32_t left_m1 = io->encoding && *left ? *left - 1 : 0;
+    int32_t d = io->encoding ? *to - now : 0;
+    if (!io->bit(io, flag, io->encoding && *left > 0)) {
+        *to = now;
+        *left = 0;
+        return MBC_OK;
+    }
+    TRY(bs_sint(io, to_ctx, &d));
+    if (!prev_left || !*prev_left ||
+        !io->bit(io, &c->ctx.rf_same_left, io->encoding && *left == *prev_left)) {
+        TRY(bs_uint(io, &c->ctx.rf_left, &left_m1));
+        if (left_m1 >= BS_MAX_LEFT)
+            return MBC_EVALUE;
+    } else {
+        left_m1 = *prev_left - 1;
+    }
+    *to = now + d;
+    *left = left_m1 + 1;
+    if (prev_left)
+        *prev_left = *left;
+    return MBC_OK;
+}
+
 int bs_seg_refresh(bs_io *io, bs_coder *c, const bs_limits *lim, bs_refresh_q *r)
 {
     uint32_t i;
     TRY(code_time(io, c, &r->tick));
-    for (i = 0; i < lim->au_count; i++) {
+    TRY(bs_uint(io, &c->ctx.misc, &r->au_first));
+    TRY(bs_uint(io, &c->ctx.misc, &r->au_n));
+    if (r->au_first > lim->au_count || r->au_n > lim->au_count - r->au_first)
+        return MBC_ECOUNT;
+    c->pred.rf_left = 0;
+    for (i = r->au_first; i < r->au_first + r->au_n; i++) {
         int32_t d = io->encoding ? r->au[i] - lim->au_stat_q[i] : 0;
         TRY(bs_sint(io, &c->ctx.rf_au, &d));
         r->au[i] = lim->au_stat_q[i] + d;
+        TRY(code_moving(io, &c->ctx.rf_moving, &c->ctx.rf_dst, c, &c->pred.rf_left, r->au[i], &r->au_dst[i],
+                        &r->au_left[i]));
     }
+    if (r->au_first != 0)
+        return MBC_OK;
     for (i = 0; i < BS_CHANNELS; i++) {
+        unsigned g = bs_channel_group(i);
         int32_t d = io->encoding ? r->pose[i] - lim->neutral_q[i] : 0;
-        TRY(bs_sint(io, &c->ctx.rf_pose[bs_channel_group(i)], &d));
+        TRY(bs_sint(io, &c->ctx.rf_pose[g], &d));
         r->pose[i] = lim->neutral_q[i] + d;
+        TRY(code_moving(io, &c->ctx.rf_pmoving[g], &c->ctx.rf_to[g], c, NULL, r->pose[i], &r->pose_to[i],
+                        &r->pose_left[i]));
     }
+    r->resting = (uint32_t)io->bit(io, &c->ctx.rf_resting, io->encoding && r->resting);
+    TRY(bs_uint(io, &c->ctx.rf_left, &r->busy_left));
+    if (r->busy_left > BS_MAX_LEFT)
+        return MBC_EVALUE;
     bs_rawbits(io, &r->shape_gen, 8);
     TRY(bs_uint(io, &c->ctx.misc, &r->shape_pieces));
     bs_rawbits(io, &r->tex_gen, 8);

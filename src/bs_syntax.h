@@ -21,6 +21,8 @@ enum bs_seg_type {
 #define BS_CHANNELS 7
 /* Event ticks above this are malformed: keeps tick * 1000 / 5 fps in 32 bits. */
 #define BS_MAX_TICK ((1u << 24) + (1u << 20))
+/* Longest time left of a transition at a refresh point (as event durations). */
+#define BS_MAX_LEFT (1u << 20)
 
 /* Context models of one packet: all start at p0 = 1/2, n = 0. */
 typedef struct bs_ctx {
@@ -30,7 +32,9 @@ typedef struct bs_ctx {
     bs_sctx au_gap, au_first, au_next, fep_val;
     mbc_bitmodel mask[5], from_same[3];
     bs_sctx m_abs[3], m_delta[3];
-    bs_sctx rf_au, rf_pose[3];
+    bs_sctx rf_au, rf_pose[3], rf_dst, rf_to[3];
+    mbc_bitmodel rf_moving, rf_pmoving[3], rf_resting, rf_same_left;
+    bs_uctx rf_left;
     bs_sctx disp;
     bs_sctx tex[2][3];          /* [layer > 0][G, R - G, B - G] */
 } bs_ctx;
@@ -46,6 +50,7 @@ typedef struct bs_pred {
     int32_t m_to[BS_CHANNELS];
     uint8_t m_seen[BS_CHANNELS];
     int32_t shape_vertex;       /* previous control vertex of the segment */
+    uint32_t rf_left;           /* frames left of the previous moving AU (0 first) */
 } bs_pred;
 
 /* What the syntax needs from the session and the model. */
@@ -71,9 +76,17 @@ typedef struct bs_motion_q {
     uint32_t tick, dur, mask;
     int32_t from[BS_CHANNELS], to[BS_CHANNELS];
 } bs_motion_q;
+/* A refresh point, or the part of one that carries AUs [au_first, au_first
+ * + au_n) (the part with au_first 0 also carries the pose and the rest):
+ * values quantised; `left` counts frames after the state's frame (0:
+ * still), so a moving AU goes to au_dst, a moving channel to pose_to. */
 typedef struct bs_refresh_q {
-    uint32_t tick;
-    int32_t au[MBC_MODEL_MAX_AUS], pose[BS_CHANNELS];
+    uint32_t tick, au_first, au_n;
+    int32_t au[MBC_MODEL_MAX_AUS], au_dst[MBC_MODEL_MAX_AUS];
+    uint32_t au_left[MBC_MODEL_MAX_AUS];
+    int32_t pose[BS_CHANNELS], pose_to[BS_CHANNELS];
+    uint32_t pose_left[BS_CHANNELS];
+    uint32_t resting, busy_left;
     uint32_t shape_gen, shape_pieces, tex_gen, tex_pieces;
 } bs_refresh_q;
 typedef struct bs_shape_q {

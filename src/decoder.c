@@ -174,7 +174,8 @@ static void on_item(void *user, const mbc_bs_item *it)
             d->stats.events_dropped++;
         break;
     case MBC_BS_REFRESH:
-        (void)mbc_anim_set_state(d->anim, it->u.refresh.au_q16, it->u.refresh.au_count, &it->u.refresh.pose);
+        (void)mbc_anim_set_state(d->anim, &it->u.refresh.state, it->u.refresh.au_first, it->u.refresh.au_n,
+                                 it->u.refresh.has_pose);
         break;
     case MBC_BS_SHAPE:
         shape_piece(d, &it->u.shape);

@@ -880,6 +880,100 @@ static void test_symmetry_head(void **state)
     fixture_close(&f);
 }
 
+/* ---- The state a refresh point carries (mbc_anim_get_state / set_state) --- */
+/* A fresh engine with an empty queue, its clock set to the original's and
+ * given the original's state, continues exactly as the original does
+ * (running AU transitions, FEPs, motions, the return to rest), and so does
+ * one that takes the state in two parts. */
+static void check_state_transfer(const char *file)
+{
+    fixture f;
+    mbc_anim *a, *b, *c;
+    int round, rounds_moving = 0, channels_moving = 0;
+    if (!open_or_skip(&f, file, 25)) {
+        skip();
+        return;
+    }
+    a = fresh(&f);
+    b = scratch(f.size);
+    c = scratch(f.size);
+    for (round = 0; round < 40; round++) {
+        uint32_t t0 = mbc_anim_frame(a) * 40u + 80u, k, frame, moving = 0, handover;
+        mbc_anim_state st;
+        /* events that all start before the hand-over (queues empty then) */
+        for (k = 0; k < 6; k++) {
+            uint32_t au = rnd() % f.m.au_count, start = t0 + rnd() % 400u;
+            mbc_face_event e = f.m.fep_count && rnd() % 4 == 0
+                                   ? fep_event(rnd() % f.m.fep_count, rnd_range(0, 100 << 16), start,
+                                               600 + rnd() % 900u, rnd() % 700u)
+                                   : au_event(au, rnd_range(au_min(&f.m, au), au_max(&f.m, au)), start,
+                                              600 + rnd() % 900u, rnd() % 700u);
+            mbc_motion_event me;
+            assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
+            random_motion(&me, start);
+            me.duration_ms += 600;
+            assert_int_equal(mbc_anim_push_motion(a, &me), MBC_OK);
+        }
+        handover = t0 + 480u + rnd() % 600u;      /* every event started */
+        while (mbc_anim_frame(a) * 40u < handover)
+            mbc_anim_step(a);
+        frame = mbc_anim_frame(a);
+        mbc_anim_get_state(a, &st);
+        for (k = 0; k < f.m.au_count; k++)
+            moving += st.au_finish[k] > frame;
+        for (k = 0; k < MBC_POSE_CHANNELS; k++)
+            channels_moving += st.pose_finish[k] > frame;
+        rounds_moving += moving > 0;
+        memcpy(b, f.tmpl, f.size);
+        mbc_anim_set_frame(b, frame);
+        assert_int_equal(mbc_anim_set_state(b, &st, 0, f.m.au_count, 1), MBC_OK);
+        memcpy(c, f.tmpl, f.size);
+        mbc_anim_set_frame(c, frame);
+        assert_int_equal(mbc_anim_set_state(c, &st, f.m.au_count / 2, f.m.au_count - f.m.au_count / 2, 0), MBC_OK);
+        assert_int_equal(mbc_anim_set_state(c, &st, 0, f.m.au_count / 2, 1), MBC_OK);
+        /* 60 frames on: through the ends of the transitions and the return to rest */
+        for (k = 0; k < 60; k++) {
+            mbc_pose pa, pb, pc;
+            uint32_t i;
+            mbc_anim_step(a);
+            mbc_anim_step(b);
+            mbc_anim_step(c);
+            for (i = 0; i < f.m.au_count; i++) {
+                assert_int_equal(mbc_anim_au_extension(b, i), mbc_anim_au_extension(a, i));
+                assert_int_equal(mbc_anim_au_extension(c, i), mbc_anim_au_extension(a, i));
+            }
+            mbc_anim_pose(a, &pa);
+            mbc_anim_pose(b, &pb);
+            mbc_anim_pose(c, &pc);
+            assert_memory_equal(&pa, &pb, sizeof pa);
+            assert_memory_equal(&pa, &pc, sizeof pa);
+        }
+        mbc_anim_deform(a);
+        mbc_anim_deform(b);
+        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 3 * f.m.vertex_count * sizeof(mbc_q16_t));
+    }
+    /* the hand-overs caught transitions under way */
+    printf("    %s: %d of 40 hand-overs with AUs moving, %d motion channels moving\n", file, rounds_moving,
+           channels_moving);
+    assert_true(rounds_moving >= 20 && channels_moving >= 40);
+    /* bad arguments */
+    {
+        mbc_anim_state st;
+        mbc_anim_get_state(a, &st);
+        assert_int_equal(mbc_anim_set_state(NULL, &st, 0, 0, 1), MBC_EINVAL);
+        assert_int_equal(mbc_anim_set_state(b, NULL, 0, 0, 1), MBC_EINVAL);
+        assert_int_equal(mbc_anim_set_state(b, &st, 1, f.m.au_count, 0), MBC_EINVAL);
+        assert_int_equal(mbc_anim_set_state(b, &st, f.m.au_count + 1, 0, 0), MBC_EINVAL);
+        st.pose.scale_q16 = 0;
+        assert_int_equal(mbc_anim_set_state(b, &st, 0, f.m.au_count, 1), MBC_EINVAL);
+        assert_int_equal(mbc_anim_set_state(b, &st, 0, f.m.au_count, 0), MBC_OK);
+    }
+    fixture_close(&f);
+}
+
+static void test_state_transfer_octa(void **state) { (void)state; check_state_transfer("octa.mbm"); }
+static void test_state_transfer_head(void **state) { (void)state; check_state_transfer("generic_head.mbm"); }
+
 /* ---- A person's rest mesh (mbc_anim_set_rest) ----------------------------- */
 static void check_set_rest(const char *file)
 {
@@ -905,7 +999,8 @@ static void check_set_rest(const char *file)
         uint32_t k, n = 1 + rnd() % 8;
         mbc_pose pose;
         a = fresh(&f);
-        /* move the face first: set_rest resets every AU to stationary */
+        /* move the face first: set_rest keeps every AU where it is (a model
+         * update that completes mid-expression does not reset the face) */
         for (k = 0; k < f.m.au_count; k++) {
             mbc_face_event e = au_event(k, au_max(&f.m, k), 0, 0, HOLD_FOREVER);
             assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
@@ -913,7 +1008,7 @@ static void check_set_rest(const char *file)
         mbc_anim_step(a);
         assert_int_equal(mbc_anim_set_rest(a, xyz, f.m.vertex_count), MBC_OK);
         for (k = 0; k < f.m.au_count; k++)
-            assert_int_equal(mbc_anim_au_extension(a, k), au_stat(&f.m, k));
+            assert_int_equal(mbc_anim_au_extension(a, k), au_max(&f.m, k));
         for (k = 0; k < n; k++) {
             uint32_t au = rnd() % f.m.au_count;
             mbc_face_event e = au_event(au, rnd_range(au_min(&f.m, au), au_max(&f.m, au)), 80, 0, HOLD_FOREVER);
@@ -1241,6 +1336,8 @@ int main(void)
         cmocka_unit_test_teardown(test_random_mixes_head, teardown),
         cmocka_unit_test_teardown(test_timing, teardown),
         cmocka_unit_test_teardown(test_symmetry_head, teardown),
+        cmocka_unit_test_teardown(test_state_transfer_octa, teardown),
+        cmocka_unit_test_teardown(test_state_transfer_head, teardown),
         cmocka_unit_test_teardown(test_set_rest_octa, teardown),
         cmocka_unit_test_teardown(test_set_rest_head, teardown),
         cmocka_unit_test_teardown(test_long_run_octa, teardown),

@@ -228,38 +228,62 @@ static void test_roundtrip_generic_head(void **state)
 
 /* ---- refresh points, late joining, loss ------------------------------------ */
 
-/* A receiver that applies the events to the reference animation engine. */
+/* A receiver that applies the events to the reference animation engine,
+ * feeding each packet of tick T after frame T - 1 (docs/bitstream.md §4). */
 typedef struct rx {
     const mbc_model *m;
     mbc_anim *anim;
-    int refreshes, checked, au_step_q16;
-    int32_t max_err;
+    int refreshes, checked, au_step_q16, moving_aus, moving_channels, refresh_aus;
+    int32_t max_err, max_pose_err;
+    int32_t pose_step[7];
+    uint32_t timing_errors;      /* finish frames, busy time, rest flag that differ */
 } rx;
+
+static void rx_step_to_packet(rx *x, uint32_t tick)
+{
+    while (mbc_anim_frame(x->anim) + 1u < tick)
+        mbc_anim_step(x->anim);
+}
 
 static void rx_emit(void *user, const mbc_bs_item *it)
 {
     rx *x = user;
     uint32_t i;
-    if (it->kind == MBC_BS_PACKET) {
-        /* this receiver feeds each packet at its time */
-        while (mbc_anim_frame(x->anim) < it->tick)
-            mbc_anim_step(x->anim);
-    } else if (it->kind == MBC_BS_FACE)
+    if (it->kind == MBC_BS_PACKET)
+        rx_step_to_packet(x, it->tick);
+    else if (it->kind == MBC_BS_FACE)
         assert_int_equal(mbc_anim_push_face(x->anim, &it->u.face), MBC_OK);
     else if (it->kind == MBC_BS_MOTION)
         assert_int_equal(mbc_anim_push_motion(x->anim, &it->u.motion), MBC_OK);
     else if (it->kind == MBC_BS_REFRESH) {
-        /* the refresh carries the state this receiver has at its time */
-        while (mbc_anim_frame(x->anim) < it->tick)
-            mbc_anim_step(x->anim);
+        /* the refresh carries, quantised, the state this receiver has */
+        const mbc_anim_state *r = &it->u.refresh.state;
+        mbc_anim_state own;
         x->refreshes++;
-        if (mbc_anim_frame(x->anim) != it->tick)
-            return;
-        for (i = 0; i < it->u.refresh.au_count; i++) {
-            int32_t e = iabs32(it->u.refresh.au_q16[i] - mbc_anim_au_extension(x->anim, i));
+        mbc_anim_get_state(x->anim, &own);
+        for (i = it->u.refresh.au_first; i < (uint32_t)it->u.refresh.au_first + it->u.refresh.au_n; i++) {
+            int32_t e = iabs32(r->au_q16[i] - own.au_q16[i]);
+            int32_t ed = iabs32(r->au_dst_q16[i] - own.au_dst_q16[i]);
             x->max_err = e > x->max_err ? e : x->max_err;
+            x->max_err = ed > x->max_err ? ed : x->max_err;
+            x->timing_errors += r->au_finish[i] != own.au_finish[i];
+            x->moving_aus += own.au_finish[i] > mbc_anim_frame(x->anim);
         }
-        x->checked++;
+        x->refresh_aus += it->u.refresh.au_n;
+        for (i = 0; i < 7 && it->u.refresh.has_pose; i++) {
+            int32_t e = iabs32(bs_pose_get(&r->pose, i) - bs_pose_get(&own.pose, i));
+            int32_t et = iabs32(bs_pose_get(&r->pose_to, i) - bs_pose_get(&own.pose_to, i));
+            assert_true(2 * e <= x->pose_step[i] && 2 * et <= x->pose_step[i]);
+            x->timing_errors += r->pose_finish[i] != own.pose_finish[i];
+            x->moving_channels += own.pose_finish[i] > mbc_anim_frame(x->anim);
+        }
+        if (it->u.refresh.has_pose) {
+            x->timing_errors += r->face_busy_until != own.face_busy_until;
+            x->timing_errors += r->resting != own.resting;
+            x->checked++;
+        }
+        assert_int_equal(mbc_anim_set_state(x->anim, r, it->u.refresh.au_first, it->u.refresh.au_n,
+                                            it->u.refresh.has_pose), MBC_OK);
     }
 }
 
@@ -290,16 +314,24 @@ static void test_refresh_and_late_join(void **state)
     asize = mbc_anim_size(tm.m.vertex_count, tm.m.triangle_count);
     x.anim = malloc(asize);
     assert_int_equal(mbc_anim_init(x.anim, asize, &tm.m, 25), MBC_OK);
+    for (i = 0; i < 7; i++)
+        x.pose_step[i] = 1 << (i < 3 ? c.rot_shift : i < 6 ? c.trans_shift : c.scale_shift);
     p = tparser_new(&tm.m);
     memset(&sink, 0, sizeof(sink));
     sink.emit = rx_emit;
     sink.user = &x;
     for (i = 0; i < s->n; i++)
         assert_int_equal(tparse(p, s, i, &sink), MBC_OK);
-    printf("    %d packets, %d refresh points (%d checked), max AU error %.3f %%\n", s->n, x.refreshes,
-           x.checked, x.max_err / 65536.0);
-    assert_true(x.refreshes >= 5 && x.checked > 0);
+    printf("    %d packets, %d refresh points in %d parts, %d AUs and %d motion channels moving there, "
+           "max AU error %.3f %%\n", s->n, x.checked, x.refreshes, x.moving_aus, x.moving_channels,
+           x.max_err / 65536.0);
+    /* every refresh point carried every AU, in one part or several */
+    assert_true(x.checked >= 5 && x.refresh_aus == x.checked * (int)tm.m.au_count);
+    /* values within half a quantisation step, times exact; running
+     * transitions were carried (the streams have some at refresh points) */
     assert_true(x.max_err <= c.au_step_q4 * 4096 / 2 + 1);
+    assert_int_equal(x.timing_errors, 0);
+    assert_true(x.moving_aus > 0 && x.moving_channels > 0);
     /* a receiver joining in the middle: nothing until a session header, then a refresh */
     free(p);
     p = tparser_new(&tm.m);
@@ -677,14 +709,29 @@ static void dump_item(FILE *f, const mbc_bs_item *it)
         fprintf(f, "\n");
         break;
     case MBC_BS_REFRESH:
-        fprintf(f, "refresh tick=%u shape=%u/%u tex=%u/%u au", it->tick, it->u.refresh.shape_generation,
-                it->u.refresh.shape_pieces, it->u.refresh.tex_generation, it->u.refresh.tex_pieces);
-        for (i = 0; i < it->u.refresh.au_count; i++)
-            fprintf(f, " %d", it->u.refresh.au_q16[i]);
+        fprintf(f, "refresh tick=%u", it->tick);
+        if (it->u.refresh.has_pose)
+            fprintf(f, " shape=%u/%u tex=%u/%u", it->u.refresh.shape_generation, it->u.refresh.shape_pieces,
+                    it->u.refresh.tex_generation, it->u.refresh.tex_pieces);
+        fprintf(f, " au %u..", it->u.refresh.au_first);
+        for (i = it->u.refresh.au_first; i < (uint32_t)it->u.refresh.au_first + it->u.refresh.au_n; i++) {
+            const mbc_anim_state *st = &it->u.refresh.state;
+            fprintf(f, " %d", st->au_q16[i]);
+            if (st->au_finish[i] > (it->tick ? it->tick - 1 : 0))
+                fprintf(f, ">%d@%u", st->au_dst_q16[i], st->au_finish[i]);
+        }
+        if (!it->u.refresh.has_pose) {
+            fprintf(f, "\n");
+            break;
+        }
         fprintf(f, " pose");
-        for (i = 0; i < BS_CHANNELS; i++)
-            fprintf(f, " %d", bs_pose_get(&it->u.refresh.pose, i));
-        fprintf(f, "\n");
+        for (i = 0; i < BS_CHANNELS; i++) {
+            const mbc_anim_state *st = &it->u.refresh.state;
+            fprintf(f, " %d", bs_pose_get(&st->pose, i));
+            if (st->pose_finish[i] > (it->tick ? it->tick - 1 : 0))
+                fprintf(f, ">%d@%u", bs_pose_get(&st->pose_to, i), st->pose_finish[i]);
+        }
+        fprintf(f, " busy=%u resting=%u\n", it->u.refresh.state.face_busy_until, it->u.refresh.state.resting);
         break;
     case MBC_BS_SHAPE:
         fprintf(f, "shape gen=%u piece=%u/%u iterations=%u controls=%u applied=%u\n", it->u.shape.generation,

@@ -81,7 +81,8 @@ size_t mbc_anim_size(uint32_t max_vertices, uint32_t max_triangles);
  * Errors: MBC_EINVAL (NULL, fps outside 5..60), MBC_ESMALL, MBC_ELIMIT. */
 int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps);
 /* Replace the rest mesh (the person's model, SPEC 4): xyz_q16 holds
- * 3 * vertex_count values. Resets every AU to stationary. */
+ * 3 * vertex_count values. The AU state and the pose are kept (a model
+ * update arriving mid-expression does not reset the face). */
 int mbc_anim_set_rest(mbc_anim *a, const mbc_q16_t *xyz_q16, uint32_t vertex_count);
 
 /* Queue an event. Each queue keeps its entries in start order (an event
@@ -98,11 +99,34 @@ void mbc_anim_clear_queues(mbc_anim *a);
 /* Set how long the return to rest takes when the facial queue runs out. */
 void mbc_anim_set_rest_return(mbc_anim *a, uint32_t ms);
 
-/* Set the current state outright (a refresh point of the bitstream): AU i
- * takes au_q16[i] (clamped to its range) now, with nothing in motion; the
- * pose is set and its motion channels stop. Pending queue entries stay.
- * MBC_EINVAL on NULL or au_count != the model's AU count. */
-int mbc_anim_set_state(mbc_anim *a, const mbc_q16_t *au_q16, uint32_t au_count, const mbc_pose *pose);
+/* The whole state of the engine between frames, apart from the queues: what
+ * a refresh point of the bitstream carries (docs/bitstream.md, REFRESH), so
+ * that a receiver which takes it continues every running transition as a
+ * receiver fed from the start does. Frames are absolute (mbc_anim_frame). */
+#define MBC_POSE_CHANNELS 7        /* rot x, y, z, translate x, y, z, scale */
+typedef struct mbc_anim_state {
+    mbc_q16_t au_q16[MBC_MODEL_MAX_AUS];     /* current extension of each AU */
+    mbc_q16_t au_dst_q16[MBC_MODEL_MAX_AUS]; /* its destination (eq 6.1-6.2) */
+    uint32_t au_finish[MBC_MODEL_MAX_AUS];   /* frame it reaches it (<= now: still) */
+    mbc_pose pose;                           /* current pose */
+    mbc_pose pose_from, pose_to;             /* each moving channel goes linearly from ... to */
+    uint32_t pose_start[MBC_POSE_CHANNELS];  /* ... from this frame ... */
+    uint32_t pose_finish[MBC_POSE_CHANNELS]; /* ... to this one (<= now: still) */
+    uint32_t face_busy_until;                /* facial queue busy up to this frame (SPEC 6.4) */
+    uint8_t resting;                         /* 1: the return to rest has been started */
+} mbc_anim_state;
+
+/* Read the state (every AU of the model, the pose and its motions). */
+void mbc_anim_get_state(const mbc_anim *a, mbc_anim_state *s);
+/* Set the state outright (a refresh point, which may come in parts): each
+ * AU i in [au_first, au_first + au_n) takes au_q16[i] and moves to
+ * au_dst_q16[i] by eq 6.1-6.2 until au_finish[i] (values clamped to the
+ * AU's range). With with_pose, also the pose: a channel whose pose_finish
+ * lies after the current frame moves on linearly from pose_from at
+ * pose_start to pose_to at pose_finish, the others stop; and the facial
+ * queue's busy time and rest flag. Pending queue entries stay. MBC_EINVAL on NULL, AUs outside the
+ * model's, or a scale <= 0. */
+int mbc_anim_set_state(mbc_anim *a, const mbc_anim_state *s, uint32_t au_first, uint32_t au_n, int with_pose);
 
 /* Advance one frame: start due events, apply eq 6.1-6.2 to every AU and the
  * motion interpolation to the pose. Work: O(AUs + events started). */

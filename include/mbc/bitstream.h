@@ -61,11 +61,14 @@ typedef struct mbc_bs_session {
     uint8_t scale_shift;         /* scale step 2^scale_shift Q16.16 units */
 } mbc_bs_session;
 
-/* The full state at a refresh point. */
+/* The full state at a refresh point of tick T: the animation state of frame
+ * max(T - 1, 0), the last frame a receiver fed from the start has computed
+ * when it takes the packet (docs/bitstream.md §4), for mbc_anim_set_state. */
 typedef struct mbc_bs_refresh {
-    uint16_t au_count;
-    mbc_q16_t au_q16[MBC_MODEL_MAX_AUS]; /* current extension of each AU, percent Q16.16 */
-    mbc_pose pose;
+    uint16_t au_first, au_n;     /* this part of the refresh point: AUs [au_first, au_first + au_n) */
+    uint8_t has_pose;            /* the part with au_first 0: also the pose, the queue timers, the
+                                    piece counts below (mbc_anim_set_state's with_pose) */
+    mbc_anim_state state;        /* frames absolute, in session ticks */
     uint8_t shape_generation, tex_generation;
     uint16_t shape_pieces;       /* pieces in the current model update (0: none sent) */
     uint16_t tex_pieces;         /* texture pieces sent so far, in piece order */

@@ -162,11 +162,15 @@ static void sim_step_to(mbc_bsw *w, uint32_t tick);
 static void sim_push_face(mbc_bsw *w, const mbc_face_event *e);
 static void sim_push_motion(mbc_bsw *w, const mbc_motion_event *e);
 
-/* The receiver model takes the packet's events at the packet's time. */
+/* The receiver model takes the packet as a receiver does (docs/bitstream.md
+ * §4): after frame T - 1, its REFRESH first, then its events. */
 static void sim_feed_packet(mbc_bsw *w)
 {
     uint32_t i;
     sim_step_to(w, w->tick);
+    if (w->rx_refresh)
+        (void)mbc_anim_set_state(w->sim, &w->rx_state, w->rx_first, w->rx_n, w->rx_first == 0);
+    w->rx_refresh = 0;
     for (i = 0; i < w->n_face; i++)
         sim_push_face(w, &w->rx_face[i]);
     for (i = 0; i < w->n_motion; i++)
@@ -252,38 +256,75 @@ int mbc_bsw_flush(mbc_bsw *w)
 
 /* ---- refresh points ---------------------------------------------------- */
 
+/* Step the receiver model to where a receiver takes packet `tick`: frame
+ * tick - 1 computed (frame 0, the rest state, for tick 0). */
 static void sim_step_to(mbc_bsw *w, uint32_t tick)
 {
-    while (mbc_anim_frame(w->sim) < tick)
+    while (mbc_anim_frame(w->sim) + 1u < tick)
         mbc_anim_step(w->sim);
 }
 
+static uint32_t frames_left(uint32_t finish, uint32_t frame)
+{
+    uint32_t left = finish > frame ? finish - frame : 0;
+    return left < BS_MAX_LEFT ? left : BS_MAX_LEFT;
+}
+
+/* The receiver model's state as a REFRESH segment (quantised). */
 static void refresh_seg(mbc_bsw *w, uint32_t tick, wseg *s)
 {
     int32_t step = bs_au_step_q16(&w->sess);
-    mbc_pose pose;
-    uint32_t i;
+    mbc_anim_state st;
+    uint32_t i, frame = mbc_anim_frame(w->sim);
+    mbc_anim_get_state(w->sim, &st);
     memset(s, 0, sizeof(*s));
     s->type = BS_SEG_REFRESH;
     s->u.refresh.tick = tick;
-    for (i = 0; i < w->lim.au_count; i++)
-        s->u.refresh.au[i] = (int32_t)bs_round_div(mbc_anim_au_extension(w->sim, i), step);
-    mbc_anim_pose(w->sim, &pose);
-    for (i = 0; i < BS_CHANNELS; i++) {
-        int64_t q = bs_round_div(bs_pose_get(&pose, i), bs_channel_step(&w->sess, i));
-        s->u.refresh.pose[i] = (int32_t)(i == 6 && q < 1 ? 1 : q);
+    for (i = 0; i < w->lim.au_count; i++) {
+        s->u.refresh.au[i] = (int32_t)bs_round_div(st.au_q16[i], step);
+        s->u.refresh.au_dst[i] = (int32_t)bs_round_div(st.au_dst_q16[i], step);
+        s->u.refresh.au_left[i] = frames_left(st.au_finish[i], frame);
     }
+    for (i = 0; i < BS_CHANNELS; i++) {
+        int32_t cs = bs_channel_step(&w->sess, i);
+        int64_t q = bs_round_div(bs_pose_get(&st.pose, i), cs);
+        int64_t to = bs_round_div(bs_pose_get(&st.pose_to, i), cs);
+        s->u.refresh.pose[i] = (int32_t)(i == 6 && q < 1 ? 1 : q);
+        s->u.refresh.pose_to[i] = (int32_t)(i == 6 && to < 1 ? 1 : to);
+        s->u.refresh.pose_left[i] = frames_left(st.pose_finish[i], frame);
+    }
+    s->u.refresh.resting = st.resting;
+    s->u.refresh.busy_left = frames_left(st.face_busy_until, frame);
     s->u.refresh.shape_gen = w->have_shape ? w->shape_gen : 0;
     s->u.refresh.shape_pieces = w->have_shape ? w->shape_count : 0;
     s->u.refresh.tex_gen = w->have_tex ? w->tex_gen : 0;
     s->u.refresh.tex_pieces = w->have_tex ? (w->tex_first_done ? w->tex_total : w->tex_next) : 0;
 }
 
-/* Open a packet at tick, as a refresh point when one is due: session
- * header plus REFRESH, which moves to a packet of its own if both do not fit. */
+/* The largest part of refresh s starting at AU `first` that fits the open
+ * packet and is worth sending (some AUs, or all that is left): 0 (encoded),
+ * 1 (none: the packet is as it was), < 0 error. */
+static int try_refresh_part(mbc_bsw *w, wseg *s, uint32_t first)
+{
+    pkt_state snap = w->st;
+    int rc;
+    s->u.refresh.au_first = first;
+    s->u.refresh.au_n = w->lim.au_count - first;
+    while ((rc = try_seg(w, s)) == 1 && s->u.refresh.au_n > 0)
+        s->u.refresh.au_n--;
+    if (rc == 0 && s->u.refresh.au_n == 0 && first < w->lim.au_count) {
+        w->st = snap;
+        rc = 1;
+    }
+    return rc;
+}
+
+/* Open a packet at tick, as a refresh point when one is due: the session
+ * header and a REFRESH, split into parts over as many packets of that tick
+ * as it needs (the part with the pose first). */
 static int open_at(mbc_bsw *w, uint32_t tick)
 {
-    uint32_t period = bs_ms_to_ticks(w->cfg.refresh_ms, w->cfg.fps);
+    uint32_t period = bs_ms_to_ticks(w->cfg.refresh_ms, w->cfg.fps), first = 0, packets = 0;
     wseg s;
     int rc;
     if (w->refreshed && (period == 0 || tick - w->last_refresh_tick < period)) {
@@ -292,15 +333,31 @@ static int open_at(mbc_bsw *w, uint32_t tick)
     }
     sim_step_to(w, tick);
     refresh_seg(w, tick, &s);
+    /* the receiver model applies each part as receivers will */
+    s.u.refresh.au_first = 0;
+    s.u.refresh.au_n = w->lim.au_count;
+    TRY(bs_deq_refresh(&w->sess, &s.u.refresh, &w->rx_state));
     pkt_open(w, tick, 1);
-    rc = try_seg(w, &s);
-    if (rc == 1) {
+    for (;;) {
+        rc = try_refresh_part(w, &s, first);
+        if (rc < 0)
+            return rc;
+        if (rc == 1) {
+            if ((w->st.segments == 0 && !w->key) || ++packets > MBC_MODEL_MAX_AUS + 2)
+                return MBC_ELIMIT;          /* an empty packet cannot hold a part */
+            TRY(pkt_close(w));
+            pkt_open(w, tick, 0);
+            continue;
+        }
+        w->rx_refresh = 1;
+        w->rx_first = s.u.refresh.au_first;
+        w->rx_n = s.u.refresh.au_n;
+        first += s.u.refresh.au_n;
+        if (first >= w->lim.au_count)
+            break;
         TRY(pkt_close(w));
         pkt_open(w, tick, 0);
-        rc = try_seg(w, &s);
     }
-    if (rc != 0)
-        return rc < 0 ? rc : MBC_ELIMIT;
     w->refreshed = 1;
     w->last_refresh_tick = tick;
     w->stats.refreshes++;

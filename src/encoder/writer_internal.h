@@ -63,6 +63,9 @@ struct mbc_bsw {
     /* the receiver's animation state, as the reference engine computes it
      * for a receiver that feeds each packet at its time */
     mbc_anim *sim;
+    int rx_refresh;              /* the open packet carries a REFRESH part: AUs [rx_first, + rx_n) */
+    uint32_t rx_first, rx_n;     /* (rx_first 0: the pose too) of rx_state */
+    mbc_anim_state rx_state;     /* the refresh point as receivers dequantise it */
     uint32_t n_face, n_motion;   /* events of the open packet, as received */
     mbc_face_event rx_face[WR_MAX_PER_PACKET];
     mbc_motion_event rx_motion[WR_MAX_PER_PACKET];

@@ -166,55 +166,18 @@ typedef struct enc_result {
     double max_jump_pct;         /* largest jump of an AU at a refresh point, % of range */
 } enc_result;
 
-/* The writer's own receiver model, rebuilt from its packets exactly as
- * src/encoder feeds it (each packet's events at the packet's time, refresh
- * points not applied): its state is what the next refresh point carries. */
+/* The writer's output: kept, and every packet checked by a parser. */
 typedef struct enc_ctx {
     tstream *s;
     mbc_bs_parser *parser;
-    mbc_anim *wsim;
-    mbc_face_event ev[MBC_BS_MAX_SEGMENTS];
-    mbc_motion_event mev[MBC_BS_MAX_SEGMENTS];
-    int n_ev, n_mev;
 } enc_ctx;
-
-static void collect(void *user, const mbc_bs_item *it)
-{
-    enc_ctx *c = user;
-    if (it->kind == MBC_BS_FACE && c->n_ev < MBC_BS_MAX_SEGMENTS)
-        c->ev[c->n_ev++] = it->u.face;
-    else if (it->kind == MBC_BS_MOTION && c->n_mev < MBC_BS_MAX_SEGMENTS)
-        c->mev[c->n_mev++] = it->u.motion;
-}
-
-static void step_to(mbc_anim *a, uint32_t frame)
-{
-    while (mbc_anim_frame(a) < frame)
-        mbc_anim_step(a);
-}
 
 static void enc_out(void *user, const uint8_t *pkt, size_t len)
 {
     enc_ctx *c = user;
-    mbc_bs_sink sink;
-    uint16_t seq;
-    uint32_t tick;
-    int i, tries;
     ts_out(c->s, pkt, len);
-    memset(&sink, 0, sizeof sink);
-    sink.emit = collect;
-    sink.user = c;
-    c->n_ev = c->n_mev = 0;
-    if (mbc_bs_packet_peek(pkt, len, &seq, &tick) != MBC_OK ||
-        mbc_bs_parse_packet(c->parser, pkt, len, &sink) != MBC_OK)
+    if (mbc_bs_parse_packet(c->parser, pkt, len, NULL) != MBC_OK)
         abort();
-    step_to(c->wsim, tick);
-    for (i = 0; i < c->n_ev; i++)
-        for (tries = 0; tries < 64 && mbc_anim_push_face(c->wsim, &c->ev[i]) == MBC_ESMALL; tries++)
-            mbc_anim_step(c->wsim);
-    for (i = 0; i < c->n_mev; i++)
-        for (tries = 0; tries < 64 && mbc_anim_push_motion(c->wsim, &c->mev[i]) == MBC_ESMALL; tries++)
-            mbc_anim_step(c->wsim);
 }
 
 static mbc_anim *anim_new(const mbc_model *m, size_t *size)
@@ -346,11 +309,11 @@ typedef struct extractor {
     size_t asz;
     mbc_anim *shadow, *snap, *pred;
     int32_t step;
-    uint32_t rest_frames;
+    const mbc_bsw_config *cfg;
     uint32_t busy;               /* after the events popped so far */
     uint32_t busy_pending;       /* ... and those of the current tick */
-    mbc_face_event now_ev[MBC_MODEL_MAX_AUS * 4], prev_ev[MBC_MODEL_MAX_AUS * 4];
-    int n_now, n_prev;
+    mbc_face_event now_ev[MBC_MODEL_MAX_AUS * 4];
+    int n_now;
     double max_jump;             /* largest change a refresh point made to an AU, % of range */
 } extractor;
 
@@ -377,38 +340,33 @@ static int send_event(extractor *x, uint32_t k, const mbc_face_event *e)
     x->busy_pending = umax(x->busy_pending, ev_busy(e));
     mbc_bsw_get_stats(x->w, &st);
     if (st.refreshes != before) {
-        /* a refresh point at tick k: the receiver fed it after frame k - 1,
-         * took the writer's state (quantised, nothing in motion), then
-         * computed frame k (which starts the events of tick k - 1) */
+        /* a refresh point at tick k: the receiver fed it after frame k - 1
+         * and took its own state there, quantised (docs/bitstream.md REFRESH;
+         * the writer's receiver model is that receiver), then computed frame k */
         const mbc_model *m = x->m;
-        mbc_q16_t v[MBC_MODEL_MAX_AUS];
-        mbc_pose pose;
+        mbc_anim_state as;
         uint32_t i;
         int j;
-        step_to(x->ctx.wsim, k);
-        for (i = 0; i < m->au_count; i++)
-            v[i] = (mbc_q16_t)(bs_round_div(mbc_anim_au_extension(x->ctx.wsim, i), x->step) * x->step);
-        mbc_pose_identity(&pose);
+        if (k > 0)
+            memcpy(x->shadow, x->snap, x->asz);
+        mbc_anim_get_state(x->shadow, &as);
         for (i = 0; i < m->au_count; i++) {
             mbc_au_info au;
-            double jump;
+            int32_t v = (int32_t)(bs_round_div(as.au_q16[i], x->step) * x->step);
             mbc_model_au(m, i, &au);
-            jump = fabs((double)v[i] - mbc_anim_au_extension(x->shadow, i)) / 65536.0 * 100.0 /
-                   (au.max_pct - au.min_pct);
-            x->max_jump = jump > x->max_jump ? jump : x->max_jump;
+            x->max_jump = fmax(x->max_jump, fabs((double)v - mbc_anim_au_extension(x->snap, i)) / 65536.0 *
+                                                100.0 / (au.max_pct - au.min_pct));
+            as.au_q16[i] = v;
+            as.au_dst_q16[i] = (int32_t)(bs_round_div(as.au_dst_q16[i], x->step) * x->step);
         }
-        if (k == 0) {
-            /* tick 0: fed before the first frame, nothing computed yet */
-            if (mbc_anim_set_state(x->shadow, v, m->au_count, &pose) != MBC_OK)
-                abort();
-            x->busy = x->rest_frames;
-        } else {
-            memcpy(x->shadow, x->snap, x->asz);
-            if (mbc_anim_set_state(x->shadow, v, m->au_count, &pose) != MBC_OK)
-                abort();
-            x->busy = k - 1 + x->rest_frames;
-            for (j = 0; j < x->n_prev; j++)
-                x->busy = umax(x->busy, ev_busy(&x->prev_ev[j]));
+        for (i = 0; i < MBC_POSE_CHANNELS; i++) {
+            int32_t cs = 1 << (i < 3 ? x->cfg->rot_shift : i < 6 ? x->cfg->trans_shift : x->cfg->scale_shift);
+            bs_pose_set(&as.pose, i, (int32_t)(bs_round_div(bs_pose_get(&as.pose, i), cs) * cs));
+            bs_pose_set(&as.pose_to, i, (int32_t)(bs_round_div(bs_pose_get(&as.pose_to, i), cs) * cs));
+        }
+        if (mbc_anim_set_state(x->shadow, &as, 0, m->au_count, 1) != MBC_OK)
+            abort();
+        if (k > 0) {
             mbc_anim_step(x->shadow);
             for (j = 0; j < x->n_now; j++)
                 if (mbc_anim_push_face(x->shadow, &x->now_ev[j]) != MBC_OK)
@@ -436,13 +394,12 @@ static void encode_track(const mbc_model *m, const track *t, const enc_params *p
     x.m = m;
     x.p = p;
     x.step = (int32_t)p->step_q4 * 4096;
-    x.rest_frames = (MBC_ANIM_DEFAULT_REST_MS * FPS + 500) / 1000;
+    x.cfg = &cfg;
     x.shadow = anim_new(m, &x.asz);
     x.snap = anim_new(m, &x.asz);
     x.pred = anim_new(m, &x.asz);
     x.ctx.s = ts_new();
     x.ctx.parser = tparser_new(m);
-    x.ctx.wsim = anim_new(m, &x.asz);
     mbc_bsw_default_config(&cfg, m);
     cfg.fps = FPS;
     cfg.au_step_q4 = p->step_q4;
@@ -507,8 +464,6 @@ static void encode_track(const mbc_model *m, const track *t, const enc_params *p
         memcpy(x.snap, x.shadow, x.asz);
         mbc_anim_step(x.shadow);
         x.busy = x.busy_pending;
-        memcpy(x.prev_ev, x.now_ev, sizeof(x.now_ev[0]) * (size_t)x.n_now);
-        x.n_prev = x.n_now;
     }
     for (a = 0; a < t->au_count; a++)
         shadow_val[a][t->n - 1] = mbc_anim_au_extension(x.shadow, a);
@@ -543,7 +498,6 @@ static void encode_track(const mbc_model *m, const track *t, const enc_params *p
     mbc_bsw_free(x.w);
     ts_free(x.ctx.s);
     free(x.ctx.parser);
-    free(x.ctx.wsim);
     free(x.shadow);
     free(x.snap);
     free(x.pred);
