@@ -312,9 +312,12 @@ int mbc_bs_parse_packet(mbc_bs_parser *p, const uint8_t *data, size_t len, const
                 d -= 65536;
             if (d == 0)
                 return MBC_EDUP;
-            if (d < 0)
+            if (pk.session && d < -MBC_BS_RESTART_GAP)
+                new_session = 1;        /* the same sender restarted (docs/bitstream.md §2) */
+            else if (d < 0)
                 return MBC_ESEQ;
-            lost = (uint16_t)(d - 1);
+            else
+                lost = (uint16_t)(d - 1);
         }
     }
     bs_limits_init(&p->pk_lim, &p->model, &p->pk_sess);

@@ -92,25 +92,36 @@ static int update_uv(mbc_decoder *d, const mbc_q16_t *rest)
                          d->uv, d->tri_flags);
 }
 
-/* A session header: the frame rate restarts the animation clock, and the
+/* Nothing of a person yet: the generic model at rest, empty queues, no
+ * model update, at the decoder's frame rate. */
+static int reset_person(mbc_decoder *d)
+{
+    uint32_t i;
+    int err;
+    if ((err = mbc_anim_init(d->anim, mbc_anim_size(d->model.vertex_count, d->model.triangle_count), &d->model,
+                             d->fps)) != MBC_OK)
+        return err;
+    for (i = 0; i < 3u * d->model.vertex_count; i++)
+        d->shape_ctrl_q16[i] = 0;
+    for (i = 0; i < (d->model.vertex_count + 7u) / 8u; i++)
+        d->shape_mask[i] = 0;
+    d->shape_generation = 0;
+    d->shape_have[0] = d->shape_have[1] = 0;
+    d->shape_count = d->shape_iterations = 0;
+    return update_uv(d, mbc_anim_positions(d->anim));
+}
+
+/* A session header that starts a session (the first, another sender, or
+ * the same one restarted): everything of the old one goes; the animation
+ * clock runs in session ticks and is set to T - 1, where a receiver fed
+ * from the start is when it takes packet T (docs/bitstream.md §4); the
  * texture is used when its size fits this decoder's buffer. */
 static void start_session(mbc_decoder *d, const mbc_bs_session *s, uint32_t tick)
 {
-    if (s->fps >= MBC_ANIM_MIN_FPS && s->fps <= MBC_ANIM_MAX_FPS && s->fps != d->fps) {
+    if (s->fps >= MBC_ANIM_MIN_FPS && s->fps <= MBC_ANIM_MAX_FPS)
         d->fps = s->fps;
-        (void)mbc_anim_init(d->anim, mbc_anim_size(d->model.vertex_count, d->model.triangle_count),
-                            &d->model, d->fps);
-    }
-    /* The animation clock runs in session ticks and shows the last frame
-     * computed. A packet of tick T is fed before frame T is computed (clock
-     * T-1, docs/bitstream.md §4), at the latest just after (clock T); a
-     * clock further off (a late joiner, or one restarted for a new frame
-     * rate) is set to T-1, where a receiver fed from the start would be. */
-    {
-        uint32_t now = mbc_anim_frame(d->anim);
-        if (now + 1u < tick || now > tick)
-            mbc_anim_set_frame(d->anim, tick ? tick - 1u : 0u);
-    }
+    (void)reset_person(d);
+    mbc_anim_set_frame(d->anim, tick ? tick - 1u : 0u);
     d->has_texture = 0;
     d->sink.texture = 0;
     d->sink.tex_width = d->sink.tex_height = 0;
@@ -124,8 +135,6 @@ static void start_session(mbc_decoder *d, const mbc_bs_session *s, uint32_t tick
         d->sink.tex_width = s->tex_width;
         d->sink.tex_height = s->tex_height;
     }
-    d->shape_have[0] = d->shape_have[1] = 0;
-    d->shape_count = 0;
 }
 
 /* A piece of a model update: once every piece of its generation is in,
@@ -243,18 +252,13 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     d->shape_mask = base + off;
     for (i = 0; i < m->triangle_count; i++)
         mbc_model_triangle(m, i, d->tris + 3u * i);
-    if ((err = mbc_anim_init(d->anim, part[1], m, d->fps)) != MBC_OK ||
-        (err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
+    if ((err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
         return err;
     if ((err = mbc_render_camera_fovy(&cam, VIEW_NEAR_Q16, VIEW_FAR_Q16,
                                       mbc_deg_to_angle((cfg->fovy_deg ? cfg->fovy_deg : VIEW_FOVY_DEG) * 65536),
                                       cfg->width, cfg->height)) != MBC_OK ||
         (err = mbc_render_set_camera(d->render, &cam)) != MBC_OK)
         return err;
-    for (i = 0; i < 3u * m->vertex_count; i++)
-        d->shape_ctrl_q16[i] = 0;
-    for (i = 0; i < (m->vertex_count + 7u) / 8u; i++)
-        d->shape_mask[i] = 0;
     d->sink.emit = on_item;
     d->sink.user = d;
     d->sink.texture = 0;
@@ -263,14 +267,11 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     d->sink.shape_mask = d->shape_mask;
     d->has_texture = 0;
     d->new_session = 0;
-    d->shape_generation = 0;
-    d->shape_have[0] = d->shape_have[1] = 0;
-    d->shape_count = d->shape_iterations = 0;
     {
         mbc_decoder_stats zero = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
         d->stats = zero;
     }
-    if ((err = update_uv(d, mbc_anim_positions(d->anim))) != MBC_OK)
+    if ((err = reset_person(d)) != MBC_OK)
         return err;
     *out = d;
     return MBC_OK;

@@ -16,6 +16,7 @@
 #include <cmocka.h>
 
 #include "bs_testlib.h"
+#include "mbc/decoder.h"
 #include "bs_texture.h"
 #include "fuzz/fuzz_harness.h"
 #include "crc32.h"
@@ -355,6 +356,105 @@ static void test_refresh_and_late_join(void **state)
     mbc_bsw_free(w);
     free(x.anim);
     free(p);
+    ts_free(s);
+    free(ev);
+    tmodel_free(&tm);
+}
+
+/* ---- a sender that restarts with the same session header ---------------------------- */
+
+typedef struct dec_run {
+    void *mem;
+    mbc_decoder *d;
+    int next;
+} dec_run;
+
+static void dec_run_open(dec_run *r, const mbc_model *m)
+{
+    mbc_decoder_config cfg = { 32, 24, 24, MBC_PIX_RGB565, 0, 0, 0, 0 };
+    size_t size = mbc_decoder_size(m, &cfg);
+    r->mem = malloc(size);
+    r->next = 0;
+    assert_non_null(r->mem);
+    assert_int_equal(mbc_decoder_init(&r->d, r->mem, size, m, &cfg), MBC_OK);
+}
+
+/* Feed the packets of s due at frame f (tick <= f), then compute frame f. */
+static void dec_run_frame(dec_run *r, const tstream *s, uint32_t f)
+{
+    for (; r->next < s->n; r->next++) {
+        uint16_t seq;
+        uint32_t tick;
+        assert_int_equal(mbc_bs_packet_peek(s->buf + s->off[r->next], s->plen[r->next], &seq, &tick), MBC_OK);
+        if (tick > f)
+            break;
+        assert_int_equal(mbc_decoder_feed(r->d, s->buf + s->off[r->next], s->plen[r->next]), MBC_OK);
+    }
+    if (f > 0)
+        mbc_decoder_advance(r->d);
+}
+
+static int same_anim(const mbc_model *m, mbc_decoder *a, mbc_decoder *b)
+{
+    mbc_pose pa, pb;
+    uint32_t i;
+    for (i = 0; i < m->au_count; i++)
+        if (mbc_anim_au_extension(mbc_decoder_anim(a), i) != mbc_anim_au_extension(mbc_decoder_anim(b), i))
+            return 0;
+    mbc_anim_pose(mbc_decoder_anim(a), &pa);
+    mbc_anim_pose(mbc_decoder_anim(b), &pb);
+    return memcmp(&pa, &pb, sizeof pa) == 0 && mbc_anim_frame(mbc_decoder_anim(a)) ==
+                                                  mbc_anim_frame(mbc_decoder_anim(b));
+}
+
+/* The same stream sent twice (a sender restarted with the same session
+ * header, its numbers from 0 again): the receiver takes the second run as a
+ * new session and shows exactly what a receiver that saw only it shows. */
+static void test_sender_restart(void **state)
+{
+    tmodel tm;
+    tev *ev = calloc(300, sizeof(*ev));
+    tstream *s = ts_new();
+    mbc_bsw_config c;
+    mbc_bsw *w;
+    dec_run a, b;
+    uint32_t f, frames;
+    uint16_t seq;
+    mbc_decoder_stats st;
+    int n;
+    (void)state;
+    assert_int_equal(tmodel_load(&tm, "octa.mbm"), 0);
+    n = gen_events(&tm.m, 5, 300, ev, 25);
+    mbc_bsw_default_config(&c, &tm.m);
+    c.max_packet = 50;
+    w = mbc_bsw_new(&c, ts_out, s);
+    assert_non_null(w);
+    assert_int_equal(write_events(w, ev, n), MBC_OK);
+    mbc_bsw_free(w);
+    assert_true(s->n > MBC_BS_RESTART_GAP + 1);
+    assert_int_equal(mbc_bs_packet_peek(s->buf + s->off[s->n - 1], s->plen[s->n - 1], &seq, &frames), MBC_OK);
+    frames += 30;
+    dec_run_open(&a, &tm.m);
+    dec_run_open(&b, &tm.m);
+    for (f = 0; f <= frames; f++)
+        dec_run_frame(&a, s, f);
+    /* the restart */
+    a.next = 0;
+    for (f = 0; f <= frames; f++) {
+        dec_run_frame(&a, s, f);
+        dec_run_frame(&b, s, f);
+        assert_true(same_anim(&tm.m, a.d, b.d));
+    }
+    mbc_decoder_get_stats(a.d, &st);
+    assert_int_equal(st.packets, 2u * (uint32_t)s->n);
+    assert_int_equal(st.rejected, 0);
+    /* a packet with the session header only a little behind is late, not a restart */
+    for (n = s->n - 2; n > 0 && !(s->buf[s->off[n] + 1] & 0x01u); n--)
+        ;
+    assert_true(n > 0 && n >= s->n - 1 - MBC_BS_RESTART_GAP);
+    assert_int_equal(mbc_decoder_feed(a.d, s->buf + s->off[n], s->plen[n]), MBC_ESEQ);
+    free(a.mem);
+    free(b.mem);
     ts_free(s);
     free(ev);
     tmodel_free(&tm);
@@ -977,6 +1077,7 @@ int main(void)
         cmocka_unit_test(test_shape_generic_head),
         cmocka_unit_test(test_texture),
         cmocka_unit_test(test_golden_vectors),
+        cmocka_unit_test(test_sender_restart),
         cmocka_unit_test(test_crashers_replay),
         cmocka_unit_test(test_mutations),
         cmocka_unit_test(test_bits_per_event),

@@ -32,6 +32,10 @@ extern "C" {
 #define MBC_BS_PACKET_HEADER 9      /* bytes before the payload (no session header) */
 #define MBC_BS_SESSION_SIZE 24      /* bytes of a session header */
 #define MBC_BS_CRC_SIZE 2
+/* A packet with a session header equal to the one in force whose sequence
+ * number lies more than this many behind the last accepted one is a sender
+ * that restarted (a new session), not a packet that came late. */
+#define MBC_BS_RESTART_GAP 32
 #define MBC_BS_MIN_PACKET (MBC_BS_PACKET_HEADER + MBC_BS_CRC_SIZE)
 #define MBC_BS_MAX_PACKET 1024      /* largest packet of the format, bytes */
 #define MBC_BS_MAX_SEGMENTS 256     /* segments per packet (END not counted) */
