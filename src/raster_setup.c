@@ -37,11 +37,11 @@
 #define GMAX ((int64_t)1 << 52)
 #define F48 ((int64_t)1 << 48)
 
-/* floor(a / b), b > 0 */
+/* floor(a / b), 0 < b < 2^32 */
 static inline int64_t floordiv64(int64_t a, int64_t b)
 {
-    int64_t q = a / b;
-    return (a % b < 0) ? q - 1 : q;
+    int64_t q = mbc_sdiv64(a, b);
+    return a - q * b < 0 ? q - 1 : q;
 }
 
 /* Edge from (xa, ya) to (xb, yb), ya < yb (Q8), positioned at pixel row
@@ -53,8 +53,8 @@ R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, i
 
     if (adx < (udy << 6)) {
         /* |slope| < 64 pixels a row: floor(dx 2^48 / dy) in two steps */
-        uint64_t s1 = (adx << 24) / udy, r1 = (adx << 24) - s1 * udy;
-        uint64_t s2 = (r1 << 24) / udy, r2 = (r1 << 24) - s2 * udy;
+        uint64_t s1 = mbc_udiv64_32(adx << 24, (uint32_t)udy), r1 = (adx << 24) - s1 * udy;
+        uint64_t s2 = mbc_udiv64_32(r1 << 24, (uint32_t)udy), r2 = (r1 << 24) - s2 * udy;
         int64_t sl = (int64_t)((s1 << 24) + s2);
         ed->dx = dx < 0 ? -sl - (r2 != 0) : sl;
         if (f <= R_ONE) {
@@ -70,17 +70,17 @@ R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, i
             ed->dx = 0; /* < 1/2 pixel tall: one row at most, never stepped within it */
         } else {
             uint64_t rem = (uint64_t)(dx - q * dy);
-            uint64_t s1 = (rem << 24) / udy, r1 = (rem << 24) - s1 * udy;
-            ed->dx = q * F48 + (int64_t)((s1 << 24) + ((r1 << 24) / udy));
+            uint64_t s1 = mbc_udiv64_32(rem << 24, (uint32_t)udy), r1 = (rem << 24) - s1 * udy;
+            ed->dx = q * F48 + (int64_t)((s1 << 24) + mbc_udiv64_32(r1 << 24, (uint32_t)udy));
         }
     }
     {
         /* any row: x_edge(Y) - 0.5 = (xa - 128) / 256 + f dx / (256 dy) pixels */
         int64_t n = f * dx, d = dy * R_ONE; /* |n| < 2^44, d < 2^30 */
         int64_t qn = floordiv64(n, d), rem = n - qn * d;
-        int64_t h = (rem << 24) / d;
+        int64_t h = (int64_t)mbc_udiv64_32((uint64_t)rem << 24, (uint32_t)d);
         ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + qn * F48 + h * ((int64_t)1 << 24) +
-                ((((rem << 24) - h * d) << 24) / d) + (F48 - 1);
+                (int64_t)mbc_udiv64_32((uint64_t)((rem << 24) - h * d) << 24, (uint32_t)d) + (F48 - 1);
     }
 }
 
@@ -91,7 +91,7 @@ static inline int64_t grad(int64_t n, int64_t a)
     int64_t q, rem;
 
     if (n > -((int64_t)1 << 39) && n < ((int64_t)1 << 39)) {
-        q = n * ((int64_t)1 << 24) / a;
+        q = mbc_sdiv64(n * ((int64_t)1 << 24), a);
         return q > GMAX ? GMAX : q < -GMAX ? -GMAX : q;
     }
     q = n / a;
@@ -126,8 +126,8 @@ R_ALWAYS_INLINE void plane(r_geo *g, int64_t a0, int64_t a1, int64_t a2, int64_t
     if (g->big && nx > -((int64_t)1 << 39) && nx < ((int64_t)1 << 39) &&
         ny > -((int64_t)1 << 39) && ny < ((int64_t)1 << 39)) {
         /* area >= 2^11 (1/32 pixel^2): |n 2^24 / area| < 2^52, no clamp */
-        x = nx * ((int64_t)1 << 24) / g->area2;
-        y = ny * ((int64_t)1 << 24) / g->area2;
+        x = mbc_sdiv64(nx * ((int64_t)1 << 24), g->area2);
+        y = mbc_sdiv64(ny * ((int64_t)1 << 24), g->area2);
     } else {
         x = grad(nx, g->area2);
         y = grad(ny, g->area2);
@@ -229,7 +229,7 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
             if (s2->w_q30 < wmin) wmin = s2->w_q30;
             rcpmax = r_rcp_q23(wmin);
             amax = ((c.wx < 0 ? -c.wx : c.wx) * rcpmax) >> 23;
-            c.mlim = amax <= ((int64_t)1 << 24) ? R_SEG : (int32_t)(((int64_t)1 << 28) / amax);
+            c.mlim = amax <= ((int64_t)1 << 24) ? R_SEG : (int32_t)mbc_sdiv64((int64_t)1 << 28, amax);
             if (c.mlim > R_SEG) c.mlim = R_SEG;
             /* v over the triangle lies between its corner values; the steps stay
              * within (range / 128 + 2^-8 texel) of it */

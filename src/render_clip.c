@@ -300,7 +300,7 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
         for (i = 0; i < nv; i++, p += 3, v++, vc++) {
             int64_t z = p[2];
             if (z >= zn && z <= zf) {
-                int64_t w = (dq + z / 2) / z; /* D / z_E, Q30 */
+                int64_t w = mbc_sdiv64(dq + z / 2, z); /* D / z_E, Q30 */
                 int64_t xo = ((((int64_t)p[0] * w) >> 22) * mx + ((int64_t)1 << 31)) >> 32;
                 int64_t yo = ((((int64_t)p[1] * w) >> 22) * my + ((int64_t)1 << 31)) >> 32;
                 if (xo <= gxo && xo >= -gxo && yo <= gyo && yo >= -gyo) {

@@ -18,6 +18,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "mbc/render.h"
+#include "div64.h"
 
 #define R_SUB 8                          /* sub-pixel bits */
 #define R_ONE (1 << R_SUB)               /* one pixel in Q8 */
@@ -160,7 +161,7 @@ static inline int64_t r_plane(int64_t a, int64_t ax, int64_t ay, int64_t dx, int
 /* floor(2^53 / w) for w in [2^22, 2^30]: 1/w' in Q23 (w' = w / 2^30 >= 1/256). */
 static inline uint32_t r_rcp_q23(uint32_t w_q30)
 {
-    return (uint32_t)(((uint64_t)1 << 53) / w_q30);
+    return (uint32_t)mbc_udiv64_32((uint64_t)1 << 53, w_q30);
 }
 
 /* ---- Pixel formats ----------------------------------------------------------- */

@@ -16,6 +16,9 @@
 
 #include "mbc/fixed.h"
 #include "support/int128.h"
+/* the 32-bit-division version of the core's 64-bit divisions, on any host */
+#define MBC_DIV64_SOFT 1
+#include "div64.h"
 
 /* ---- Documented bounds (include/mbc/fixed.h), in LSB of the result ---- */
 #define BOUND_MUL 0.5
@@ -828,6 +831,41 @@ static void test_golden(void **state)
     assert_true(h == GOLDEN);
 }
 
+/* src/div64.h: the two-UDIV quotients equal C's 64-bit `/` (edges of the
+ * divisor and dividend ranges, random magnitudes of every size). */
+static void test_div64(void **state)
+{
+    static const uint32_t dedge[] = { 1, 2, 3, 255, 256, 65535, 65536, 65537, 0x7FFFFFFFu, 0x80000000u,
+                                      0x80000001u, 0xFFFFFFFEu, 0xFFFFFFFFu };
+    static const uint64_t nedge[] = { 0, 1, 0xFFFFFFFFu, UINT64_C(0x100000000), UINT64_C(0x7FFFFFFFFFFFFFFF),
+                                      UINT64_C(0x8000000000000000), UINT64_C(0xFFFFFFFFFFFFFFFF),
+                                      UINT64_C(1) << 53 };
+    unsigned i, j;
+    long k;
+    (void)state;
+    for (i = 0; i < sizeof dedge / sizeof dedge[0]; i++)
+        for (j = 0; j < sizeof nedge / sizeof nedge[0]; j++) {
+            assert_true(mbc_udiv64_32(nedge[j], dedge[i]) == nedge[j] / dedge[i]);
+            assert_true(mbc_udiv64_32(nedge[j] - (nedge[j] % dedge[i]), dedge[i]) == nedge[j] / dedge[i]);
+        }
+    for (k = 0; k < 2000000; k++) {
+        uint64_t n = rng64() >> (rng64() % 64);
+        uint32_t d = (uint32_t)(rng64() >> (32 + rng64() % 32));
+        int64_t sn = (int64_t)rng64() >> (rng64() % 64);
+        int64_t sd = (int64_t)(rng64() >> (33 + rng64() % 31));
+        if (d == 0)
+            d = 1;
+        if (sd == 0)
+            sd = 1;
+        assert_true(mbc_udiv64_32(n, d) == n / d);
+        assert_true(mbc_sdiv64(sn, sd) == sn / sd);
+    }
+    /* divisors of 32 bits and more take C's `/` */
+    assert_true(mbc_sdiv64(INT64_MIN, 1) == INT64_MIN);
+    assert_true(mbc_sdiv64(-7, INT64_C(1) << 40) == 0);
+    assert_true(mbc_sdiv64(INT64_MAX, INT64_C(1) << 40) == INT64_MAX / (INT64_C(1) << 40));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -843,6 +881,7 @@ int main(void)
         cmocka_unit_test(test_atan2),
         cmocka_unit_test(test_angle_conv),
         cmocka_unit_test(test_golden),
+        cmocka_unit_test(test_div64),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -60,6 +60,23 @@ endef
 $(eval $(call FW_TARGET,m4,cortex-m4))
 $(eval $(call FW_TARGET,m7,cortex-m7))
 
+# Sampling profile of the M4 firmware under QEMU (ports/cortex-m/profile.c):
+# where its instructions go, per function (docs/porting.md).
+FW_PROF_DIR := $(BUILD)/fw-m4-profile
+$(FW_PROF_DIR)/main.o: $(FW_DIR)/main.c $(wildcard $(FW_DIR)/*.h)
+	@mkdir -p $(@D)
+	$(ARM_CC) -mcpu=cortex-m4 $(FW_CFLAGS) -DFW_PROFILE -c -o $@ $<
+$(FW_PROF_DIR)/profile.o: $(FW_DIR)/profile.c $(FW_DIR)/semihost.h
+	@mkdir -p $(@D)
+	$(ARM_CC) -mcpu=cortex-m4 $(FW_CFLAGS) -c -o $@ $<
+$(FW_PROF_DIR)/fw-profile.elf: $(CORE_SRC:src/%.c=$(BUILD)/fw-m4/core/%.o) $(BUILD)/fw-m4/port/startup.o \
+    $(BUILD)/fw-m4/port/semihost.o $(BUILD)/fw-m4/port/scenario.o $(FW_PROF_DIR)/main.o $(FW_PROF_DIR)/profile.o \
+    $(BUILD)/fw-m4/model.o $(BUILD)/fw-m4/stream.o $(FW_DIR)/mps2.ld
+	$(ARM_CC) -mcpu=cortex-m4 $(FW_CFLAGS) $(FW_LDFLAGS) -o $@ $(filter %.o,$^) -lc -lgcc
+fw-profile: models $(FW_PROF_DIR)/fw-profile.elf
+	$(PYTHON) scripts/fw_profile.py --elf $(FW_PROF_DIR)/fw-profile.elf --nm $(ARM_NM) $(FW_PROFILE_ARGS)
+.PHONY: fw-profile
+
 $(BUILD)/fw-host/fw-host: $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c $(MODELS_OUT)/generic_head_model.c $(FW_STREAM_C) $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN) -o $@ $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c \

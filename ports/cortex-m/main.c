@@ -41,6 +41,11 @@ static void frame_done(void *ctx, uint32_t frame, uint32_t crc, uint32_t instr)
     sh_puts("\n");
 }
 
+#ifdef FW_PROFILE
+void fw_profile_start(void);
+void fw_profile_dump(void);
+#endif
+
 int main(void)
 {
     fw_platform p = { frame_done, instructions, 0 };
@@ -49,7 +54,16 @@ int main(void)
     SYST_CVR = 0;
     SYST_CSR = 5u;                   /* enable, processor clock, no interrupt */
     sh_puts("scenario qcif\n");
+#ifdef FW_PROFILE
+    /* SysTick samples the program counter instead of counting: no
+     * instruction counts in this build */
+    p.instructions = 0;
+    fw_profile_start();
+#endif
     err = fw_scenario_run(&p);
+#ifdef FW_PROFILE
+    fw_profile_dump();
+#endif
     sh_puts("stack ");
     sh_put_u32(fw_stack_used());
     sh_puts("\nresult ");

@@ -9,6 +9,8 @@ extern uint32_t __stack_limit, __stack_top;
 int main(void);
 void Reset_Handler(void);
 void Fault_Handler(void);
+/* SysTick raises no interrupt in the firmware; the profiler (profile.c) has one */
+void SysTick_Handler(void) __attribute__((weak, alias("Fault_Handler")));
 
 #define STACK_PAINT 0x5afe5afeu
 
@@ -16,7 +18,7 @@ __attribute__((section(".vectors"), used))
 static void (*const vectors[16])(void) = {
     (void (*)(void))(uintptr_t)&__stack_top, Reset_Handler,
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
-    0, 0, 0, 0, Fault_Handler, Fault_Handler, 0, Fault_Handler, Fault_Handler
+    0, 0, 0, 0, Fault_Handler, Fault_Handler, 0, Fault_Handler, SysTick_Handler
 };
 
 void Reset_Handler(void)
