@@ -141,8 +141,11 @@ static void compute_normals(mbc_anim *a)
             q[2] += cz;
         }
     }
-    for (i = 0; i < a->vertex_count; i++)
-        normalise_q14(acc[3 * i], acc[3 * i + 1], acc[3 * i + 2], n + 3 * i);
+    /* in place: normal i (6 bytes at 6 i) lands on accumulators already read */
+    for (i = 0; i < a->vertex_count; i++) {
+        int64_t x = acc[3 * i], y = acc[3 * i + 1], z = acc[3 * i + 2];
+        normalise_q14(x, y, z, n + 3 * i);
+    }
 }
 
 void mbc_anim_deform(mbc_anim *a)
@@ -160,6 +163,18 @@ void mbc_anim_deform(mbc_anim *a)
 const mbc_q16_t *mbc_anim_positions(const mbc_anim *a)
 {
     return anim_pos((mbc_anim *)a);
+}
+
+void *mbc_anim_scratch(mbc_anim *a, size_t *bytes)
+{
+    size_t off = anim_scratch_offset(a);
+    *bytes = 24u * a->vertex_count - off;
+    return (uint8_t *)(void *)a->vertex_data + off;
+}
+
+const mbc_q16_t *mbc_anim_rest(const mbc_anim *a)
+{
+    return anim_rest((mbc_anim *)a);
 }
 
 const int16_t *mbc_anim_normals_q14(const mbc_anim *a)

@@ -7,8 +7,10 @@
 #include "mbc/anim.h"
 
 /* Per vertex: normal accumulator xyz (int64: exact sums of face cross
- * products), rest xyz, deformed xyz (int32), normal xyz (int16). */
-#define ANIM_BYTES_PER_VERTEX (3 * 8 + 3 * 4 + 3 * 4 + 3 * 2)
+ * products; the normals, int16 xyz, are written over its start and the rest
+ * of it is the caller's scratch between deformations), rest xyz, deformed
+ * xyz (int32). */
+#define ANIM_BYTES_PER_VERTEX (3 * 8 + 3 * 4 + 3 * 4)
 #define ANIM_CHANNELS MBC_POSE_CHANNELS
 #define ANIM_MAX_VALENCE 120      /* neighbours of a vertex (faces around it): sums fit int64 */           /* rot x, y, z, translate x, y, z, scale */
 
@@ -48,9 +50,8 @@ static inline mbc_q16_t *anim_rest(mbc_anim *a)
     return (mbc_q16_t *)(void *)(a->vertex_data + 3 * a->vertex_count);
 }
 static inline mbc_q16_t *anim_pos(mbc_anim *a) { return anim_rest(a) + 3 * a->vertex_count; }
-static inline int16_t *anim_norm(mbc_anim *a)
-{
-    return (int16_t *)(void *)(anim_pos(a) + 3 * a->vertex_count);
-}
+static inline int16_t *anim_norm(mbc_anim *a) { return (int16_t *)(void *)a->vertex_data; }
+/* What the normals leave of the accumulators: 8-byte aligned. */
+static inline size_t anim_scratch_offset(const mbc_anim *a) { return (6u * a->vertex_count + 7u) & ~(size_t)7u; }
 
 #endif

@@ -32,12 +32,13 @@ struct mbc_decoder {
     uint16_t *texels;                 /* cfg.tex_width x cfg.tex_height RGB565 */
     uint16_t *uv;                     /* 2 a vertex (spherical coordinates, SPEC 5) */
     uint8_t *tri_flags;               /* 1 a triangle (seam / pole corrections) */
-    uint16_t *tris;                   /* 3 a triangle, copied from the model */
-    mbc_q16_t *eye_q16;               /* 3 a vertex, eye space */
+    const uint16_t *tris;             /* 3 a triangle: the model's in place, or a copy */
+    mbc_q16_t *eye_q16;               /* 3 a vertex, eye space: in the animation engine's
+                                         scratch (written and read within a render) */
     mbc_q16_t *shape_ctrl_q16;        /* 3 a vertex: model-update control displacements */
     uint8_t *shape_mask;              /* 1 bit a vertex */
     mbc_q16_t *shape_out_q16;         /* the person's rest mesh while it is rebuilt: the
-                                         eye-space buffer, free between renders */
+                                         same scratch, free between renders */
 };
 
 static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
@@ -63,8 +64,8 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
     part[4] = align8((size_t)c->tex_width * c->tex_height * 2u);
     part[5] = align8(nv * 2u * 2u);
     part[6] = align8(nt);
-    part[7] = align8(nt * 3u * 2u);
-    part[8] = align8(nv * 3u * 4u);
+    part[7] = mbc_model_triangles_in_place(m) ? 0 : align8(nt * 3u * 2u);
+    part[8] = 0;                      /* (eye positions: the animation engine's scratch) */
     part[9] = 0;                      /* (normals stay in model space) */
     part[10] = align8(nv * 3u * 4u) + align8((nv + 7u) / 8u);        /* ctrl + mask */
     part[11] = 0;
@@ -97,10 +98,12 @@ static int update_uv(mbc_decoder *d, const mbc_q16_t *rest)
 static int reset_person(mbc_decoder *d)
 {
     uint32_t i;
+    size_t scratch;
     int err;
     if ((err = mbc_anim_init(d->anim, mbc_anim_size(d->model.vertex_count, d->model.triangle_count), &d->model,
                              d->fps)) != MBC_OK)
         return err;
+    d->eye_q16 = d->shape_out_q16 = (mbc_q16_t *)mbc_anim_scratch(d->anim, &scratch);
     for (i = 0; i < 3u * d->model.vertex_count; i++)
         d->shape_ctrl_q16[i] = 0;
     for (i = 0; i < (d->model.vertex_count + 7u) / 8u; i++)
@@ -108,7 +111,7 @@ static int reset_person(mbc_decoder *d)
     d->shape_generation = 0;
     d->shape_have[0] = d->shape_have[1] = 0;
     d->shape_count = d->shape_iterations = 0;
-    return update_uv(d, mbc_anim_positions(d->anim));
+    return update_uv(d, mbc_anim_rest(d->anim));
 }
 
 /* A session header that starts a session (the first, another sender, or
@@ -157,7 +160,7 @@ static void shape_piece(mbc_decoder *d, const mbc_bs_shape_piece *p)
     if (mbc_bs_shape_build(&d->model, d->shape_ctrl_q16, d->shape_mask, d->shape_iterations,
                            d->shape_out_q16) == MBC_OK &&
         mbc_anim_set_rest(d->anim, d->shape_out_q16, d->model.vertex_count) == MBC_OK)
-        (void)update_uv(d, d->shape_out_q16);
+        (void)update_uv(d, mbc_anim_rest(d->anim));
 }
 
 static void on_item(void *user, const mbc_bs_item *it)
@@ -242,16 +245,19 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     off += part[5];
     d->tri_flags = base + off;
     off += part[6];
-    d->tris = (uint16_t *)(void *)(base + off);
+    d->tris = mbc_model_triangles_in_place(m);
+    if (!d->tris) {
+        uint16_t *copy = (uint16_t *)(void *)(base + off);
+        for (i = 0; i < m->triangle_count; i++)
+            mbc_model_triangle(m, i, copy + 3u * i);
+        d->tris = copy;
+    }
     off += part[7];
-    d->eye_q16 = (mbc_q16_t *)(void *)(base + off);
     off += part[8];
     d->shape_ctrl_q16 = (mbc_q16_t *)(void *)(base + off);
     off += align8((size_t)m->vertex_count * 12u);
-    d->shape_out_q16 = d->eye_q16;
+
     d->shape_mask = base + off;
-    for (i = 0; i < m->triangle_count; i++)
-        mbc_model_triangle(m, i, d->tris + 3u * i);
     if ((err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
         return err;
     if ((err = mbc_render_camera_fovy(&cam, VIEW_NEAR_Q16, VIEW_FAR_Q16,

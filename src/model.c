@@ -397,6 +397,15 @@ void mbc_model_triangle(const mbc_model *m, uint32_t i, uint16_t abc[3])
     abc[2] = mbc_rd_u16(p + 4);
 }
 
+const uint16_t *mbc_model_triangles_in_place(const mbc_model *m)
+{
+    static const uint16_t one = 1;
+    const uint8_t *p = m->base + m->off_tris;
+    if (*(const uint8_t *)&one != 1 || ((uintptr_t)p & 1u) != 0)
+        return 0;
+    return (const uint16_t *)(const void *)p;
+}
+
 void mbc_model_neighbours(const mbc_model *m, uint32_t v, uint32_t *first, uint32_t *count)
 {
     const uint8_t *p = m->base + m->off_nbro + SZ_NBRO * v;

@@ -974,6 +974,51 @@ static void check_state_transfer(const char *file)
 static void test_state_transfer_octa(void **state) { (void)state; check_state_transfer("octa.mbm"); }
 static void test_state_transfer_head(void **state) { (void)state; check_state_transfer("generic_head.mbm"); }
 
+/* The scratch the engine lends between deformations (the decoder keeps its
+ * eye-space positions there): big enough, aligned, inside the state, and
+ * anything written into it changes nothing the engine computes. */
+static void test_scratch(void **state)
+{
+    fixture f;
+    mbc_anim *a, *b;
+    uint8_t *sb;
+    size_t bytes;
+    int k;
+    (void)state;
+    if (!open_or_skip(&f, "generic_head.mbm", 25)) {
+        skip();
+        return;
+    }
+    a = fresh(&f);
+    b = scratch(f.size);
+    memcpy(b, a, f.size);
+    sb = mbc_anim_scratch(b, &bytes);
+    assert_true(bytes >= 12u * f.m.vertex_count);
+    assert_true(((uintptr_t)sb & 7u) == 0);
+    assert_true(sb >= (uint8_t *)b && sb + bytes <= (uint8_t *)b + f.size);
+    for (k = 0; k < 60; k++) {
+        if (k % 10 == 0) {
+            uint32_t au = rnd() % f.m.au_count;
+            mbc_face_event e = au_event(au, rnd_range(au_min(&f.m, au), au_max(&f.m, au)), (uint32_t)k * 40u,
+                                        200, HOLD_FOREVER);
+            assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
+            assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
+        }
+        mbc_anim_step(a);
+        mbc_anim_step(b);
+        mbc_anim_deform(a);
+        mbc_anim_deform(b);
+        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
+        assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
+        memset(sb, 0xA5 + k, bytes);
+        /* the results themselves lie outside it */
+        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
+        assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
+        assert_memory_equal(mbc_anim_rest(a), mbc_anim_rest(b), 12u * f.m.vertex_count);
+    }
+    fixture_close(&f);
+}
+
 /* ---- A person's rest mesh (mbc_anim_set_rest) ----------------------------- */
 static void check_set_rest(const char *file)
 {
@@ -1336,6 +1381,7 @@ int main(void)
         cmocka_unit_test_teardown(test_random_mixes_head, teardown),
         cmocka_unit_test_teardown(test_timing, teardown),
         cmocka_unit_test_teardown(test_symmetry_head, teardown),
+        cmocka_unit_test_teardown(test_scratch, teardown),
         cmocka_unit_test_teardown(test_state_transfer_octa, teardown),
         cmocka_unit_test_teardown(test_state_transfer_head, teardown),
         cmocka_unit_test_teardown(test_set_rest_octa, teardown),

@@ -51,8 +51,12 @@ static void deep_check(const mbc_model *m)
         assert_true(count == 0 || sum == MBC_Q15_ONE);
     }
     for (i = 0; i < m->triangle_count; i++) {
+        const uint16_t *in_place = mbc_model_triangles_in_place(m);
         mbc_model_triangle(m, i, t);
         assert_true(t[0] < m->vertex_count && t[1] < m->vertex_count && t[2] < m->vertex_count);
+        /* the table in place (when there is one) is the accessor's */
+        if (in_place)
+            assert_memory_equal(in_place + 3u * i, t, sizeof t);
     }
     for (i = 0; i < m->au_count; i++) {
         mbc_au_info au;
@@ -135,6 +139,24 @@ static void test_generic_head(void **state)
     assert_true(mbc_model_find_feature_point(&m, "nose_tip") >= 0);
     assert_true(mbc_model_find_feature_point(&m, "mouth_l") >= 0);
     deep_check(&m);
+    /* in place on a little-endian host when the table is 2-byte aligned; a
+     * copy of the file one byte further on must not be read so */
+    {
+        static const uint16_t one = 1;
+        uint8_t *shifted = malloc(b.len + 1);
+        mbc_model m2;
+        assert_non_null(shifted);
+        memcpy(shifted + 1, b.data, b.len);
+        assert_int_equal(mbc_model_load(&m2, shifted + 1, b.len, 0), MBC_OK);
+        if (*(const uint8_t *)&one == 1) {
+            assert_true(((m.off_tris & 1u) == 0) == (mbc_model_triangles_in_place(&m) != NULL));
+            assert_true(((m.off_tris & 1u) == 0) == (mbc_model_triangles_in_place(&m2) == NULL));
+        } else {
+            assert_null(mbc_model_triangles_in_place(&m));
+        }
+        deep_check(&m2);
+        free(shifted);
+    }
     free(b.data);
 }
 

@@ -84,6 +84,11 @@ int mbc_model_load(mbc_model *m, const void *buf, size_t len, unsigned flags);
  * for the data, by the caller for its own arguments). */
 void mbc_model_vertex(const mbc_model *m, uint32_t i, int32_t xyz_q16[3]);
 void mbc_model_triangle(const mbc_model *m, uint32_t i, uint16_t abc[3]);
+/* The triangle table in place (3 uint16_t a triangle), when this machine can
+ * read it so: little-endian and the table 2-byte aligned in the buffer; else
+ * NULL (then copy it with mbc_model_triangle). Saves 6 bytes a triangle of
+ * RAM on microcontrollers, whose model sits in flash. */
+const uint16_t *mbc_model_triangles_in_place(const mbc_model *m);
 /* Neighbours of vertex v: entries [*first, *first + *count) of mbc_model_neighbour(). */
 void mbc_model_neighbours(const mbc_model *m, uint32_t v, uint32_t *first, uint32_t *count);
 /* Entry k: the neighbour vertex and its normalised eq 4.2 weight w_mn/w_m in Q1.15;
