@@ -13,7 +13,14 @@ size_t mbc_anim_size(uint32_t max_vertices, uint32_t max_triangles)
     (void)max_triangles;        /* normals accumulate per vertex: no per-triangle state */
     if (max_vertices < 3 || max_vertices > MBC_MODEL_MAX_VERTICES)
         return 0;
-    return sizeof(mbc_anim) + (size_t)max_vertices * ANIM_BYTES_PER_VERTEX;
+    return sizeof(mbc_anim) + (size_t)max_vertices * ANIM_BYTES_PER_VERTEX + MBC_MODEL_MAX_AUS * sizeof(anim_au);
+}
+
+size_t mbc_anim_size_for(const mbc_model *m)
+{
+    if (!m || m->vertex_count < 3 || m->au_count > MBC_MODEL_MAX_AUS)
+        return 0;
+    return sizeof(mbc_anim) + (size_t)m->vertex_count * ANIM_BYTES_PER_VERTEX + (size_t)m->au_count * sizeof(anim_au);
 }
 
 /* Cache each AU's rest vector D = V_effect - V_attach (eq 6.3-6.5) from
@@ -24,7 +31,7 @@ static void cache_aus(mbc_anim *a)
     uint32_t i;
     int k;
     for (i = 0; i < a->au_count; i++) {
-        anim_au *s = &a->au[i];
+        anim_au *s = &anim_aus(a)[i];
         for (k = 0; k < 3; k++)
             s->rest_vec_q16[k] = rest[3u * s->effect + (uint32_t)k] - rest[3u * s->attach + (uint32_t)k];
     }
@@ -44,7 +51,7 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
         if (count > ANIM_MAX_VALENCE)      /* normal sums must fit int64 */
             return MBC_ELIMIT;
     }
-    if (size < mbc_anim_size(m->vertex_count, m->triangle_count))
+    if (size < mbc_anim_size_for(m))
         return MBC_ESMALL;
     a->model = *m;
     a->fps = fps;
@@ -55,7 +62,7 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
     a->jaw_au = -1;
     for (i = 0; i < m->au_count; i++) {
         mbc_au_info info;
-        anim_au *s = &a->au[i];
+        anim_au *s = &anim_aus(a)[i];
         mbc_model_au(m, i, &info);
         s->attach = info.attach;
         s->effect = info.effect;
@@ -193,7 +200,7 @@ static void start_fep(mbc_anim *a, uint32_t fep, mbc_q16_t intensity_q16, uint32
     uint32_t i, k;
     intensity_q16 = mbc_clamp32(intensity_q16, 0, 100 * MBC_Q16_ONE);
     for (i = 0; i < a->au_count; i++)
-        set_destination(&a->au[i], a->au[i].stat_q16, finish);
+        set_destination(&anim_aus(a)[i], anim_aus(a)[i].stat_q16, finish);
     mbc_model_fep(&a->model, fep, &f);
     for (k = f.first; k < (uint32_t)f.first + f.count; k++) {
         uint16_t au;
@@ -201,7 +208,7 @@ static void start_fep(mbc_anim *a, uint32_t fep, mbc_q16_t intensity_q16, uint32
         anim_au *s;
         int64_t delta;
         mbc_model_fep_entry(&a->model, k, &au, &pct);
-        s = &a->au[au];
+        s = &anim_aus(a)[au];
         delta = ((int64_t)pct * MBC_Q16_ONE - s->stat_q16) * intensity_q16;
         set_destination(s, s->stat_q16 + (mbc_q16_t)(delta / (100 * MBC_Q16_ONE)), finish);
     }
@@ -221,7 +228,7 @@ static void start_face_events(mbc_anim *a, uint32_t now)
         if (finish < now)
             finish = now;
         if (e->kind == MBC_FACE_AU)
-            set_destination(&a->au[e->index], e->value_q16, finish);
+            set_destination(&anim_aus(a)[e->index], e->value_q16, finish);
         else
             start_fep(a, e->index, e->value_q16, finish);
         busy = finish + ms_to_frames(a, e->hold_ms);
@@ -234,7 +241,7 @@ static void start_face_events(mbc_anim *a, uint32_t now)
     if (!a->face_len && !a->resting && now - 1 >= a->face_busy_until) {
         uint32_t i;
         for (i = 0; i < a->au_count; i++)
-            set_destination(&a->au[i], a->au[i].stat_q16, now - 1 + a->rest_return_frames);
+            set_destination(&anim_aus(a)[i], anim_aus(a)[i].stat_q16, now - 1 + a->rest_return_frames);
         a->resting = 1;
     }
 }
@@ -244,7 +251,7 @@ static void update_extensions(mbc_anim *a, uint32_t now)
 {
     uint32_t i;
     for (i = 0; i < a->au_count; i++) {
-        anim_au *s = &a->au[i];
+        anim_au *s = &anim_aus(a)[i];
         if (s->cur_q16 == s->dst_q16)
             continue;
         if (s->finish <= now)
@@ -323,7 +330,7 @@ void mbc_anim_get_state(const mbc_anim *a, mbc_anim_state *s)
 {
     uint32_t i;
     for (i = 0; i < a->au_count; i++) {
-        const anim_au *u = &a->au[i];
+        const anim_au *u = &anim_aus(a)[i];
         s->au_q16[i] = u->cur_q16;
         s->au_dst_q16[i] = u->dst_q16;
         s->au_finish[i] = u->cur_q16 != u->dst_q16 ? u->finish : a->frame;
@@ -351,7 +358,7 @@ int mbc_anim_set_state(mbc_anim *a, const mbc_anim_state *s, uint32_t au_first, 
         (with_pose && (s->pose.scale_q16 <= 0 || s->pose_to.scale_q16 <= 0)))
         return MBC_EINVAL;
     for (i = au_first; i < au_first + au_n; i++) {
-        anim_au *u = &a->au[i];
+        anim_au *u = &anim_aus(a)[i];
         u->cur_q16 = clamp_au(u, s->au_q16[i]);
         u->dst_q16 = s->au_finish[i] > a->frame ? clamp_au(u, s->au_dst_q16[i]) : u->cur_q16;
         u->finish = s->au_finish[i] > a->frame ? s->au_finish[i] : a->frame;
@@ -392,7 +399,7 @@ void mbc_anim_set_frame(mbc_anim *a, uint32_t frame)
 
 mbc_q16_t mbc_anim_au_extension(const mbc_anim *a, uint32_t au)
 {
-    return au < a->au_count ? a->au[au].cur_q16 : 0;
+    return au < a->au_count ? anim_aus(a)[au].cur_q16 : 0;
 }
 
 void mbc_anim_pose(const mbc_anim *a, mbc_pose *pose) { *pose = a->pose; }
@@ -403,7 +410,7 @@ int mbc_anim_at_rest(const mbc_anim *a)
     if (a->face_len || a->motion_len)
         return 0;
     for (i = 0; i < a->au_count; i++)
-        if (a->au[i].cur_q16 != a->au[i].stat_q16 || a->au[i].dst_q16 != a->au[i].stat_q16)
+        if (anim_aus(a)[i].cur_q16 != anim_aus(a)[i].stat_q16 || anim_aus(a)[i].dst_q16 != anim_aus(a)[i].stat_q16)
             return 0;
     return 1;
 }

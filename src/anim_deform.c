@@ -16,7 +16,7 @@ static void apply_aus(mbc_anim *a)
     mbc_q16_t *pos = anim_pos(a);
     uint32_t i, k;
     for (i = 0; i < a->au_count; i++) {
-        const anim_au *s = &a->au[i];
+        const anim_au *s = &anim_aus(a)[i];
         int64_t diff = (int64_t)s->cur_q16 - s->stat_q16;
         int32_t d[3];
         int c;
@@ -68,7 +68,7 @@ static void apply_jaw(mbc_anim *a)
     uint32_t k;
     if (a->jaw_au < 0)
         return;
-    s = &a->au[a->jaw_au];
+    s = &anim_aus(a)[a->jaw_au];
     pct = (int64_t)s->cur_q16 - s->stat_q16;
     if (pct == 0)
         return;

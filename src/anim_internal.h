@@ -35,14 +35,22 @@ struct mbc_anim {
     int32_t jaw_au;               /* -1: no jaw */
     uint32_t fps, frame, vertex_count, au_count;
     uint32_t rest_return_frames, face_busy_until, resting;
-    anim_au au[MBC_MODEL_MAX_AUS];
     mbc_face_event face_q[MBC_ANIM_QUEUE_LEN];
     mbc_motion_event motion_q[MBC_ANIM_QUEUE_LEN];
     uint8_t face_head, face_len, motion_head, motion_len;
     anim_channel chan[ANIM_CHANNELS];
     mbc_pose pose;
-    int64_t vertex_data[1];       /* start of the per-vertex arrays (8-byte aligned) */
+    int64_t vertex_data[1];       /* start of the per-vertex arrays (8-byte aligned),
+                                     then au_count anim_au */
 };
+
+/* The AU states follow the per-vertex arrays (so a model with few AUs
+ * needs no room for MBC_MODEL_MAX_AUS of them). */
+static inline anim_au *anim_aus(const mbc_anim *a)
+{
+    return (anim_au *)(void *)((uint8_t *)(void *)((mbc_anim *)a)->vertex_data +
+                               (size_t)a->vertex_count * ANIM_BYTES_PER_VERTEX);
+}
 
 static inline int64_t *anim_nacc(mbc_anim *a) { return a->vertex_data; }
 static inline mbc_q16_t *anim_rest(mbc_anim *a)

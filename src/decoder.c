@@ -58,7 +58,7 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
 {
     size_t nv = m->vertex_count, nt = m->triangle_count;
     part[0] = align8(sizeof(mbc_decoder));
-    part[1] = align8(mbc_anim_size(m->vertex_count, m->triangle_count));
+    part[1] = align8(mbc_anim_size_for(m));
     part[2] = align8(mbc_render_size(c->width, c->band_lines, m->vertex_count, m->triangle_count));
     part[3] = align8(mbc_bs_parser_size());
     part[4] = align8((size_t)c->tex_width * c->tex_height * 2u);
@@ -100,7 +100,7 @@ static int reset_person(mbc_decoder *d)
     uint32_t i;
     size_t scratch;
     int err;
-    if ((err = mbc_anim_init(d->anim, mbc_anim_size(d->model.vertex_count, d->model.triangle_count), &d->model,
+    if ((err = mbc_anim_init(d->anim, mbc_anim_size_for(&d->model), &d->model,
                              d->fps)) != MBC_OK)
         return err;
     d->eye_q16 = d->shape_out_q16 = (mbc_q16_t *)mbc_anim_scratch(d->anim, &scratch);

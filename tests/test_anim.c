@@ -421,7 +421,11 @@ static void test_init_and_queues(void **state)
     assert_int_equal(mbc_anim_init(f.a, f.size, NULL, 25), MBC_EINVAL);
     assert_int_equal(mbc_anim_init(f.a, f.size, &f.m, 4), MBC_EINVAL);
     assert_int_equal(mbc_anim_init(f.a, f.size, &f.m, 61), MBC_EINVAL);
-    assert_int_equal(mbc_anim_init(f.a, f.size - 1, &f.m, 25), MBC_ESMALL);
+    /* the exact size for the model, and the bound for any model of its size */
+    assert_true(mbc_anim_size_for(&f.m) > 0 && mbc_anim_size_for(&f.m) <= f.size);
+    assert_int_equal(mbc_anim_size_for(NULL), 0);
+    assert_int_equal(mbc_anim_init(f.a, mbc_anim_size_for(&f.m) - 1, &f.m, 25), MBC_ESMALL);
+    assert_int_equal(mbc_anim_init(f.a, mbc_anim_size_for(&f.m), &f.m, 25), MBC_OK);
     assert_int_equal(mbc_anim_init(f.a, f.size, &f.m, 5), MBC_OK);
     assert_int_equal(mbc_anim_init(f.a, f.size, &f.m, 60), MBC_OK);
 

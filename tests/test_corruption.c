@@ -398,7 +398,7 @@ static uint32_t frame_crc32(const void *p, size_t n)
 static uint32_t state_sum(const dec *x, const mbc_model *m)
 {
     mbc_decoder_stats st;
-    uint32_t c = frame_crc32(mbc_decoder_anim(x->d), mbc_anim_size(m->vertex_count, m->triangle_count));
+    uint32_t c = frame_crc32(mbc_decoder_anim(x->d), mbc_anim_size_for(m));
     mbc_decoder_get_stats(x->d, &st);
     c ^= frame_crc32(&st.packets, sizeof st.packets) * 3u;
     c ^= frame_crc32(&st.lost, sizeof st.lost) * 5u;
@@ -532,7 +532,7 @@ static void rejects_change_nothing(const char *model)
         assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
         assert_int_equal(mbc_decoder_render(b.d), MBC_OK);
         assert_memory_equal(mbc_decoder_anim(a.d), mbc_decoder_anim(b.d),
-                            mbc_anim_size(tm.m.vertex_count, tm.m.triangle_count));
+                            mbc_anim_size_for(&tm.m));
         assert_memory_equal(a.frame, b.frame, sizeof a.frame);
     }
     printf("    %s: %d junk packets rejected (%d distinct codes:", model, rejected, distinct);

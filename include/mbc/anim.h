@@ -75,6 +75,9 @@ typedef struct mbc_motion_event {
 /* Bytes of state for a model of up to max_vertices vertices and
  * max_triangles triangles (0 when too large). */
 size_t mbc_anim_size(uint32_t max_vertices, uint32_t max_triangles);
+/* Bytes of state for model m exactly (its AU count; 0 when too large):
+ * what mbc_anim_init needs at least. */
+size_t mbc_anim_size_for(const mbc_model *m);
 /* Set up the engine in caller memory `a` (size bytes from mbc_anim_size,
  * 8-byte aligned) for model m at fps frames per second; the rest mesh
  * is the model's. The model must stay loaded while the engine is used.
