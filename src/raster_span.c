@@ -462,6 +462,7 @@ R_ALWAYS_INLINE void flat_rows(const mbc_render *r, const r_tctx *t, r_edge *le,
     }
 }
 
+#if !defined(MBC_RENDER_NO_TEST_MODES)
 /* Test mode: every write adds one to the pixel. */
 static void count_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra,
                        int32_t rb)
@@ -490,10 +491,13 @@ static void count_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge 
     }
 }
 
+#endif
+
 /* Specialised row fillers, one per mode. A firmware drops the ones it does
- * not use (each is ~3 KB of Thumb-2) with -DMBC_RENDER_NO_TEX565,
- * _NO_TEX888, _NO_OUT565, _NO_OUT888, _NO_BILINEAR or _NO_LIGHT;
- * mbc_render_begin() then answers MBC_EUNSUPPORTED for those modes. */
+ * not use (each is ~1-3 KB of Thumb-2) with -DMBC_RENDER_NO_TEX565,
+ * _NO_TEX888, _NO_OUT565, _NO_OUT888, _NO_BILINEAR, _NO_LIGHT, _NO_UNLIT or
+ * _NO_TEST_MODES; mbc_render_begin() then answers MBC_EUNSUPPORTED for
+ * those modes. */
 #if defined(MBC_RENDER_NO_TEX565)
 #define EN_T5 0
 #else
@@ -524,6 +528,18 @@ static void count_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge 
 #else
 #define EN_LI 1
 #endif
+#if defined(MBC_RENDER_NO_UNLIT)
+#define EN_UL 0
+#else
+#define EN_UL 1
+#endif
+/* MBC_RENDER_NO_TEST_MODES: no MBC_RENDER_COUNT and no MBC_RENDER_NO_DEPTH
+ * (test and overlay modes; the decoder uses neither) */
+#if defined(MBC_RENDER_NO_TEST_MODES)
+#define EN_TM 0
+#else
+#define EN_TM 1
+#endif
 
 #define TEX_VARIANT(name, tf, of, bil, lit)                                                  \
     static void name(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, \
@@ -532,9 +548,11 @@ static void count_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge 
         tex_rows(r, t, le, re, ra, rb, tf, of, bil, lit, 1);                                 \
     }
 #if EN_T5 && EN_O5
+#if EN_UL
 TEX_VARIANT(t55n, P565, P565, 0, 0)
 #define T55N t55n
-#if EN_BI
+#endif
+#if EN_BI && EN_UL
 TEX_VARIANT(t55b, P565, P565, 1, 0)
 #define T55B t55b
 #endif
@@ -548,9 +566,11 @@ TEX_VARIANT(t55bl, P565, P565, 1, 1)
 #endif
 #endif
 #if EN_T5 && EN_O8
+#if EN_UL
 TEX_VARIANT(t58n, P565, P888, 0, 0)
 #define T58N t58n
-#if EN_BI
+#endif
+#if EN_BI && EN_UL
 TEX_VARIANT(t58b, P565, P888, 1, 0)
 #define T58B t58b
 #endif
@@ -564,9 +584,11 @@ TEX_VARIANT(t58bl, P565, P888, 1, 1)
 #endif
 #endif
 #if EN_T8 && EN_O5
+#if EN_UL
 TEX_VARIANT(t85n, P888, P565, 0, 0)
 #define T85N t85n
-#if EN_BI
+#endif
+#if EN_BI && EN_UL
 TEX_VARIANT(t85b, P888, P565, 1, 0)
 #define T85B t85b
 #endif
@@ -580,9 +602,11 @@ TEX_VARIANT(t85bl, P888, P565, 1, 1)
 #endif
 #endif
 #if EN_T8 && EN_O8
+#if EN_UL
 TEX_VARIANT(t88n, P888, P888, 0, 0)
 #define T88N t88n
-#if EN_BI
+#endif
+#if EN_BI && EN_UL
 TEX_VARIANT(t88b, P888, P888, 1, 0)
 #define T88B t88b
 #endif
@@ -644,6 +668,7 @@ TEX_VARIANT(t88bl, P888, P888, 1, 1)
 #define T88BL NULL
 #endif
 
+#if EN_TM
 /* Without depth test (MBC_RENDER_NO_DEPTH, a test/overlay mode): one copy
  * with the formats, filter and lighting decided at run time. */
 static void tex_nodepth(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra,
@@ -652,16 +677,32 @@ static void tex_nodepth(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge
     tex_rows(r, t, le, re, ra, rb, r->tex.format, r->format,
              (r->params.flags & MBC_RENDER_BILINEAR) != 0, r->lit, 0);
 }
+#endif
 #define FLAT(name, of, depth)                                                               \
     static void name(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, \
                      int32_t rb)                                                            \
     {                                                                                       \
         flat_rows(r, t, le, re, ra, rb, of, depth);                                         \
     }
+#if EN_O5
 FLAT(flat5, P565, 1)
+#else
+#define flat5 ((r_rows_fn)0)
+#endif
+#if EN_O8
 FLAT(flat8, P888, 1)
+#else
+#define flat8 ((r_rows_fn)0)
+#endif
+#if EN_TM
 FLAT(flat5nd, P565, 0)
 FLAT(flat8nd, P888, 0)
+#else
+#define count_rows ((r_rows_fn)0)
+#define tex_nodepth ((r_rows_fn)0)
+#define flat5nd ((r_rows_fn)0)
+#define flat8nd ((r_rows_fn)0)
+#endif
 
 /* [texture format][output format][bilinear][lit] */
 static const r_rows_fn tex_rows_fn[2][2][2][2] = {

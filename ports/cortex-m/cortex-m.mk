@@ -27,7 +27,7 @@ $(FW_STREAM_C): $(FW_GEN)/stream.mbc $(VENV)/.stamp
 endif
 # The firmware renders RGB565 textures to RGB565 bands with nearest sampling:
 # the other rasteriser variants are compiled out (docs/rendering.md).
-FW_RENDER_MODES := -DMBC_RENDER_NO_TEX888 -DMBC_RENDER_NO_OUT888 -DMBC_RENDER_NO_BILINEAR
+FW_RENDER_MODES := -DMBC_RENDER_NO_TEX888 -DMBC_RENDER_NO_OUT888 -DMBC_RENDER_NO_BILINEAR -DMBC_RENDER_NO_UNLIT -DMBC_RENDER_NO_TEST_MODES
 FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) \
                -fno-unwind-tables -fno-asynchronous-unwind-tables $(WARN) -Iinclude -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN)
 FW_LDFLAGS   = -nostartfiles -T $(FW_DIR)/mps2.ld -Wl,--gc-sections \
