@@ -36,37 +36,34 @@ static inline int mbc_clz32(uint32_t v)
 #endif
 }
 
-/* floor((u1 2^32 + u0) / v) for u1 < v (the quotient fits 32 bits). */
+/* One 16-bit digit of the quotient of (hi 2^16 + lo) by the normalised
+ * divisor vn1 2^16 + vn0 (hi below it times 2^16): Knuth D's estimate from
+ * the top digits, corrected at most twice. */
+static inline uint32_t mbc_divlu_digit(uint32_t hi, uint32_t lo, uint32_t vn1, uint32_t vn0)
+{
+    uint32_t q = hi / vn1, rhat = hi - q * vn1;
+    while (q >= 65536u || q * vn0 > (rhat << 16) + lo) {
+        q--;
+        rhat += vn1;
+        if (rhat >= 65536u)
+            break;
+    }
+    return q;
+}
+
+/* floor((u1 2^32 + u0) / v) for u1 < v (the quotient fits 32 bits):
+ * Hacker's Delight divlu, two digits. */
 static inline uint32_t mbc_divlu(uint32_t u1, uint32_t u0, uint32_t v)
 {
-    const uint32_t b = 65536u;
     int s = mbc_clz32(v);
-    uint32_t vn1, vn0, un32, un10, un1, un0, q1, q0, rhat, un21;
+    uint32_t un32, un10, q1, q0, un21;
     v <<= s;                                  /* normalise: top bit set */
-    vn1 = v >> 16;
-    vn0 = v & 0xFFFFu;
     un32 = s ? (u1 << s) | (u0 >> (32 - s)) : u1;
     un10 = u0 << s;
-    un1 = un10 >> 16;
-    un0 = un10 & 0xFFFFu;
-    q1 = un32 / vn1;
-    rhat = un32 - q1 * vn1;
-    while (q1 >= b || q1 * vn0 > b * rhat + un1) {
-        q1--;
-        rhat += vn1;
-        if (rhat >= b)
-            break;
-    }
-    un21 = un32 * b + un1 - q1 * v;           /* modulo 2^32: the true value fits */
-    q0 = un21 / vn1;
-    rhat = un21 - q0 * vn1;
-    while (q0 >= b || q0 * vn0 > b * rhat + un0) {
-        q0--;
-        rhat += vn1;
-        if (rhat >= b)
-            break;
-    }
-    return q1 * b + q0;
+    q1 = mbc_divlu_digit(un32, un10 >> 16, v >> 16, v & 0xFFFFu);
+    un21 = (un32 << 16) + (un10 >> 16) - q1 * v;   /* modulo 2^32: the true value fits */
+    q0 = mbc_divlu_digit(un21, un10 & 0xFFFFu, v >> 16, v & 0xFFFFu);
+    return (q1 << 16) + q0;
 }
 
 /* floor(n / d), d > 0: exactly n / d. */
