@@ -1002,6 +1002,20 @@ def jaw_weights(head: Head) -> List[Tuple[int, float]]:
     return sorted(out)
 
 
+def mouth_shades(head: Head) -> List[Tuple[int, float]]:
+    """The inside of the mouth is in shadow: one spherical texture cannot
+    tell the pocket from the lips in front of it (SPEC 5), so the pocket's
+    vertices scale their lighting down instead, darker at the back."""
+    mouth = head.parts["mouth"]
+    out = []
+    for ids, shade in ((mouth["ring"], 0.3), (mouth["apex"], 0.12)):
+        for i in ids:
+            out.append((head.left[i], shade))
+            if head.right[i] != head.left[i]:
+                out.append((head.right[i], shade))
+    return sorted(out)
+
+
 # ---------------------------------------------------------------------------
 # Output
 # ---------------------------------------------------------------------------
@@ -1041,6 +1055,8 @@ def write_mbt(head: Head, path: str) -> None:
     for name, entries in FEP_TABLE.items():
         lines += ["fep %s %s %d" % (name, au, pct) for au, pct in entries]
     lines += ["fp %s %d" % fp for fp in feature_points(head)]
+    lines.append("# the mouth pocket's walls and back in shadow (the texture shows lips there)")
+    lines += ["shade %d %s" % (i, fmt(s)) for i, s in mouth_shades(head)]
     text = "\n".join(lines) + "\n"
     with open(path, "w", encoding="utf-8", newline="\n") as fh:
         fh.write(text)

@@ -1652,3 +1652,21 @@ fp ear_top_r 427
 fp ear_lobe_r 457
 fp ear_tragus_r 415
 fp jaw_r 311
+# the mouth pocket's walls and back in shadow (the texture shows lips there)
+shade 397 0.300000
+shade 398 0.300000
+shade 399 0.300000
+shade 400 0.300000
+shade 401 0.300000
+shade 402 0.300000
+shade 403 0.300000
+shade 404 0.300000
+shade 405 0.300000
+shade 406 0.300000
+shade 407 0.300000
+shade 408 0.300000
+shade 409 0.300000
+shade 410 0.300000
+shade 411 0.300000
+shade 412 0.300000
+shade 413 0.120000

@@ -389,6 +389,7 @@ int mbc_decoder_render_begin(mbc_decoder *d)
     mesh.uv = d->uv;
     mesh.tris = d->tris;
     mesh.tri_flags = d->tri_flags;
+    mesh.shade = mbc_model_shades(&d->model);           /* the mouth pocket's shadow */
     err = mbc_render_add_mesh(d->render, &mesh);
     return err == MBC_ELIMIT ? MBC_OK : err;
 }

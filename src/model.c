@@ -11,21 +11,21 @@
 /* Record sizes in bytes (the file's layout, docs/model-format.md). */
 enum {
     SZ_VERT = 12, SZ_TRIS = 6, SZ_NBRO = 4, SZ_PAIR = 4, SZ_AU = 32,
-    SZ_JAW = 32, SZ_FEP = 16, SZ_FEPE = 4, SZ_FPT = 20, SZ_CNTR = 12, SZ_NAME = 32
+    SZ_JAW = 32, SZ_FEP = 16, SZ_FEPE = 4, SZ_FPT = 20, SZ_CNTR = 12, SZ_NAME = 32, SZ_SHAD = 1
 };
 
 typedef struct section { uint32_t off, size, count; uint8_t present; } section;
 
 enum { S_NAME, S_VERT, S_TRIS, S_NBRO, S_NBRS, S_AUS, S_AUIN, S_JAW, S_JAWV,
-       S_FEPS, S_FEPE, S_FPTS, S_CNTR, S_KNOWN };
+       S_FEPS, S_FEPE, S_FPTS, S_CNTR, S_SHAD, S_KNOWN };
 
 static const char section_tags[S_KNOWN][5] = {
     "NAME", "VERT", "TRIS", "NBRO", "NBRS", "AUS_", "AUIN", "JAW_", "JAWV",
-    "FEPS", "FEPE", "FPTS", "CNTR"
+    "FEPS", "FEPE", "FPTS", "CNTR", "SHAD"
 };
 static const uint8_t section_record_size[S_KNOWN] = {
     0, SZ_VERT, SZ_TRIS, SZ_NBRO, SZ_PAIR, SZ_AU, SZ_PAIR, SZ_JAW, SZ_PAIR,
-    SZ_FEP, SZ_FEPE, SZ_FPT, SZ_CNTR
+    SZ_FEP, SZ_FEPE, SZ_FPT, SZ_CNTR, SZ_SHAD
 };
 
 static int tag_index(const uint8_t *p)
@@ -311,6 +311,8 @@ static int check_points(mbc_model *m, const section *s)
                 return MBC_EINDEX;
         }
     }
+    if (s[S_SHAD].present && s[S_SHAD].count != m->vertex_count)
+        return MBC_ECOUNT;               /* one shade a vertex */
     if (s[S_CNTR].count != 1)
         return MBC_ECOUNT;
     mbc_model_centre(m, c);
@@ -356,6 +358,7 @@ static int load(mbc_model *m, const uint8_t *b, size_t len, unsigned flags)
     m->off_jaw = s[S_JAW].off;   m->off_jawv = s[S_JAWV].off;
     m->off_feps = s[S_FEPS].off; m->off_fepe = s[S_FEPE].off;
     m->off_fpts = s[S_FPTS].off; m->off_cntr = s[S_CNTR].off;
+    m->off_shad = s[S_SHAD].present ? s[S_SHAD].off : 0;
     if ((err = check_geometry(m, s)) != MBC_OK || (err = check_aus(m, s)) != MBC_OK ||
         (err = check_jaw(m, s)) != MBC_OK || (err = check_feps(m, s)) != MBC_OK)
         return err;
@@ -395,6 +398,11 @@ void mbc_model_triangle(const mbc_model *m, uint32_t i, uint16_t abc[3])
     abc[0] = mbc_rd_u16(p);
     abc[1] = mbc_rd_u16(p + 2);
     abc[2] = mbc_rd_u16(p + 4);
+}
+
+const uint8_t *mbc_model_shades(const mbc_model *m)
+{
+    return m->off_shad ? m->base + m->off_shad : 0;
 }
 
 const uint16_t *mbc_model_triangles_in_place(const mbc_model *m)

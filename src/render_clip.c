@@ -322,7 +322,12 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
             v[i].v = uv[2 * i + 1];
         }
     }
-    if (lit_normals) {
+    if (lit_normals && m->shade) {
+        /* the vertex's shade scales its light: (l s + 127) / 255, exact for s = 255 */
+        for (i = 0; i < nv; i++)
+            r->vlight[base + i] = (uint8_t)(((uint32_t)light_vertex(&r->params, m->normal_q14 + 3 * i) * m->shade[i] +
+                                             127u) / 255u);
+    } else if (lit_normals) {
         for (i = 0; i < nv; i++)
             r->vlight[base + i] = light_vertex(&r->params, m->normal_q14 + 3 * i);
     } else if (lit_given) {

@@ -139,6 +139,18 @@ static void test_generic_head(void **state)
     assert_true(mbc_model_find_feature_point(&m, "nose_tip") >= 0);
     assert_true(mbc_model_find_feature_point(&m, "mouth_l") >= 0);
     deep_check(&m);
+    /* the mouth pocket is shaded (models/gen_generic_head.py: walls 0.3, back 0.12) */
+    {
+        const uint8_t *sh = mbc_model_shades(&m);
+        uint32_t i, dark = 0;
+        assert_non_null(sh);
+        for (i = 0; i < m.vertex_count; i++) {
+            assert_true(sh[i] == 255 || sh[i] == 77 || sh[i] == 31);
+            dark += sh[i] != 255;
+        }
+        assert_in_range(dark, 9, 40);
+        assert_int_equal(sh[mbc_model_find_feature_point(&m, "nose_tip")], 255);
+    }
     /* in place on a little-endian host when the table is 2-byte aligned; a
      * copy of the file one byte further on must not be read so */
     {

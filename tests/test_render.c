@@ -559,6 +559,15 @@ static void test_depth_cull_light_clear(void **state)
         assert_int_equal(mbc_render_frame(c.r), MBC_OK);
         /* intensity 127: colour * 128 / 256 */
         assert_int_equal(tr_px(&c, 20, 15), ((200u * 128 >> 8) << 16) | ((100u * 128 >> 8) << 8) | (50u * 128 >> 8));
+        /* a vertex shade scales the light: 51 of 255 turns 127 into 25 */
+        {
+            static const uint8_t shade[4] = {51, 51, 51, 51};
+            m.shade = shade;
+            assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
+            assert_int_equal(mbc_render_add_mesh(c.r, &m), MBC_OK);
+            assert_int_equal(mbc_render_frame(c.r), MBC_OK);
+            assert_int_equal(tr_px(&c, 20, 15), ((200u * 26 >> 8) << 16) | ((100u * 26 >> 8) << 8) | (50u * 26 >> 8));
+        }
     }
     tr_close(&c);
 }

@@ -73,7 +73,7 @@ typedef struct mbc_model {
     uint8_t has_jaw;
     char name[32];
     uint32_t off_vert, off_tris, off_nbro, off_nbrs, off_aus, off_auin,
-             off_jaw, off_jawv, off_feps, off_fepe, off_fpts, off_cntr;
+             off_jaw, off_jawv, off_feps, off_fepe, off_fpts, off_cntr, off_shad;
 } mbc_model;
 
 /* Check and index a packed model held in buf[0..len). Returns MBC_OK or a
@@ -89,6 +89,9 @@ void mbc_model_triangle(const mbc_model *m, uint32_t i, uint16_t abc[3]);
  * NULL (then copy it with mbc_model_triangle). Saves 6 bytes a triangle of
  * RAM on microcontrollers, whose model sits in flash. */
 const uint16_t *mbc_model_triangles_in_place(const mbc_model *m);
+/* The per-vertex shades (SHAD: 0..255 scale a vertex's lighting, 255 = fully
+ * lit; a mouth pocket is dark), in place, or NULL when the model has none. */
+const uint8_t *mbc_model_shades(const mbc_model *m);
 /* Neighbours of vertex v: entries [*first, *first + *count) of mbc_model_neighbour(). */
 void mbc_model_neighbours(const mbc_model *m, uint32_t v, uint32_t *first, uint32_t *count);
 /* Entry k: the neighbour vertex and its normalised eq 4.2 weight w_mn/w_m in Q1.15;

@@ -139,6 +139,8 @@ typedef struct mbc_render_mesh {
     const uint16_t *tris;        /* 3 a triangle: vertex indices, CCW seen from the
                                     front (as OpenGL's GL_CCW front faces) */
     const uint8_t *tri_flags;    /* 1 a triangle (MBC_UV_SEAM/POLE), or NULL */
+    const uint8_t *shade;        /* 1 a vertex (0..255, 255: as lit), scales the light from
+                                    the normals (mbc_model_shades), or NULL */
 } mbc_render_mesh;
 
 /* ---- Renderer state ------------------------------------------------------- */

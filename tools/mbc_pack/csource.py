@@ -25,7 +25,10 @@ def c_source(blob: bytes, name: str, origin: str, header_file: str,
     rows = []
     for i in range(0, len(blob), 16):
         rows.append("    " + ", ".join(f"0x{b:02x}" for b in blob[i:i + 16]) + ",")
+    # 8-byte aligned where the compiler can say so: the receiver then reads
+    # tables such as the triangles in place (mbc_model_triangles_in_place)
     source = (banner + f"#include \"{header_file}\"\n\n"
+              "#if defined(__GNUC__)\n__attribute__((aligned(8)))\n#endif\n"
               f"const unsigned char {name}[{len(blob)}] = {{\n" + "\n".join(rows) + "\n};\n"
               f"const unsigned long {name}_size = {len(blob)}ul;\n")
     return header, source

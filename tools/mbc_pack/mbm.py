@@ -135,6 +135,11 @@ def build_sections(model: Model, opts: PackOptions) -> List[Tuple[bytes, int, by
         sec.append((b"FPTS", len(model.feature_points),
                     b"".join(FPT.pack(_name(n, FP_NAME_LEN, where), i, 0)
                              for n, i in model.feature_points.items())))
+    if any(s < 1.0 for s in model.shades.values()):
+        shade = bytearray([255]) * len(v)
+        for i, s in model.shades.items():
+            shade[i] = int(s * 255 + 0.5)        # halves up
+        sec.append((b"SHAD", len(v), bytes(shade)))
     centre = model.centre if model.centre is not None else (v.min(0) + v.max(0)) / 2
     sec.append((b"CNTR", 1, CNTR.pack(*(q16(c) for c in centre))))
     return sec

@@ -28,4 +28,5 @@ def to_mbt(model: Model) -> str:
     for fep in model.feps:
         out += [f"fep {fep.name} {a} {p:g}" for a, p in fep.entries]
     out += [f"fp {n} {i}" for n, i in model.feature_points.items()]
+    out += [f"shade {i} {_num(s)}" for i, s in sorted(model.shades.items())]
     return "\n".join(out) + "\n"

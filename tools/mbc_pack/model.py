@@ -58,6 +58,9 @@ class Model:
     feps: List[Expression] = field(default_factory=list)
     feature_points: Dict[str, int] = field(default_factory=dict)
     centre: Optional[np.ndarray] = None   # (3,) sphere-texture centre (SPEC 5)
+    # Vertex -> shade 0..1 that scales its lighting (the receiver renders a
+    # mouth pocket dark); vertices not listed are fully lit (1).
+    shades: Dict[int, float] = field(default_factory=dict)
     source: str = ""                  # path the model was read from
     # Readers may keep extra data (e.g. CANDIDE shape units) here; writers ignore it.
     extras: Dict[str, object] = field(default_factory=dict)

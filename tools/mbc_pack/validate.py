@@ -270,6 +270,12 @@ class _Validator:
             m.jaw.vertices = out
         for name in m.feature_points:
             m.feature_points[name] = int(mapping[m.feature_points[name]])
+        shades: Dict[int, float] = {}
+        for index, value in m.shades.items():
+            new = int(mapping[index])
+            if new >= 0:                       # merged copies: the darker one
+                shades[new] = min(value, shades.get(new, 1.0))
+        m.shades = shades
         _remap_extras(m.extras, mapping)
         self.report.vertex_map = mapping if self.report.vertex_map is None else mapping[self.report.vertex_map]
 

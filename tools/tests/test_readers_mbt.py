@@ -232,3 +232,35 @@ def test_au_rings_field(tmp_path):
     with pytest.raises(ModelError) as e:
         read_model(str(bad))
     assert "bad.mbt:11" in str(e.value) and "rings=N" in str(e.value)
+
+
+def test_shade_records(tmp_path):
+    """'shade INDEX VALUE' darkens a vertex's lighting (0..1); written to SHAD, read back as bytes."""
+    from mbc_pack.mbm import pack, unpack
+    from mbc_pack.mbt_writer import to_mbt
+    from mbc_pack.validate import validate
+    base = "mbc-model-source 1\nname t\nv 0 1 0\nv -1 -1 1\nv 1 -1 1\nv 0 -1 -1\nf 0 1 2\nf 0 2 3\nf 0 3 1\nf 1 3 2\n"
+    good = tmp_path / "good.mbt"
+    good.write_text(base + "shade 3 0.3\nshade 1 0\n")
+    m = read_model(str(good))
+    assert m.shades == {3: 0.3, 1: 0.0}
+    validate(m)
+    packed = unpack(pack(m))
+    assert packed.sections[b"SHAD"][1] == bytes([255, 0, 255, 77])
+    again = tmp_path / "again.mbt"
+    again.write_text(to_mbt(m))
+    assert read_model(str(again)).shades == {1: 0.0, 3: 0.3}
+    # a fully lit model writes no SHAD section
+    plain = tmp_path / "plain.mbt"
+    plain.write_text(base + "shade 2 1\n")
+    m2 = read_model(str(plain))
+    validate(m2)
+    assert b"SHAD" not in unpack(pack(m2)).sections
+    for body, reason in (("shade 2 1.5\n", "outside 0..1"), ("shade 9 0.5\n", "does not exist"),
+                         ("shade 2 0.5\nshade 2 0.4\n", "shaded twice")):
+        bad = tmp_path / "bad.mbt"
+        bad.write_text(base + body)
+        with pytest.raises(ModelError) as e:
+            read_model(str(bad))
+        assert "bad.mbt:11" in str(e.value) or "bad.mbt:12" in str(e.value)
+        assert reason in str(e.value)

@@ -414,3 +414,11 @@ def test_model_name_must_be_valid():
     with pytest.raises(ModelError) as e:
         validate(m)
     assert "cube.test: bad model name 'my head'" in str(e.value)
+
+
+def test_merged_vertices_keep_the_darker_shade(data):
+    m = read_model(data("cube_split.obj"), overlay=data("cube_anim.mbt"))
+    m.shades = {8: 0.5, 7: 0.2, 13: 0.9}           # 7 and 8 are one corner (map below), 13 is corner 0
+    r = validate(m)
+    assert r.vertex_map[7] == r.vertex_map[8] == 7 and r.vertex_map[13] == 0
+    assert m.shades == {7: 0.2, 0: 0.9}

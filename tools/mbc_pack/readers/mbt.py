@@ -34,6 +34,7 @@ _RECORDS: Dict[str, Tuple[int, str]] = {
     "jv": (2, "2 fields index weight"),
     "fep": (3, "3 fields NAME AU pct"),
     "fp": (2, "2 fields NAME index"),
+    "shade": (2, "2 fields index value"),
 }
 _ONCE = ("name", "centre", "jaw")          # records that may appear at most once
 _GEOMETRY = ("v", "f")                     # records an overlay may not hold
@@ -56,6 +57,8 @@ class _Reader:
         self.feps: Dict[str, Expression] = {}
         self.fep_entry_where: Dict[Tuple[str, str], str] = {}
         self.fps: Dict[str, int] = {}
+        self.shades: Dict[int, float] = {}
+        self.shade_where: Dict[int, str] = {}
         self.fp_where: Dict[str, str] = {}
         self.name: Optional[str] = None
         self.centre: Optional[np.ndarray] = None
@@ -178,6 +181,17 @@ class _Reader:
         self.fps[name] = index
         self.fp_where[name] = where
 
+    def _rec_shade(self, lineno, where, f):
+        index = parse_index(f[0], where, "'shade' vertex index")
+        value = parse_float(f[1], where, "'shade' value")
+        if not 0.0 <= value <= 1.0:
+            raise ModelError(where, f"shade of vertex {index} is {f[1]}, outside 0..1")
+        if index in self.shade_where:
+            raise ModelError(where, f"vertex {index} is shaded twice (first at {self.shade_where[index]})")
+        self.shade_where[index] = where
+        self.vertex_refs.append((lineno, index, "shaded vertex"))
+        self.shades[index] = value
+
     # ---- references, once the whole file is known ---------------------------
     def resolve(self) -> None:
         if self.base is None:
@@ -226,6 +240,7 @@ class _Reader:
             _check_jaw_unique(m.jaw, self.jv_where)
         m.feps.extend(self.feps.values())
         m.feature_points.update(self.fps)
+        m.shades.update(self.shades)
         if self.centre is not None:
             m.centre = self.centre
         return m
