@@ -8,7 +8,10 @@ every 1,000 instructions under QEMU -icount shift=0), maps the sampled
 each function's share and its instructions per frame (samples x 1,000 /
 frames). Functions that the compiler inlined count for their caller.
 
-    fw_profile.py --elf FILE [--nm arm-none-eabi-nm] [--top N]
+    fw_profile.py --elf FILE [--nm arm-none-eabi-nm] [--top N] [--lines N]
+
+--lines N also lists the N hottest 16-byte code slots with the source line
+they start in (addr2line), e.g. make fw-profile FW_PROFILE_ARGS="--lines 30".
 """
 import argparse
 import bisect
@@ -38,6 +41,8 @@ def main() -> int:
     ap.add_argument("--nm", default="arm-none-eabi-nm")
     ap.add_argument("--board", default="mps2-an386")
     ap.add_argument("--top", type=int, default=25)
+    ap.add_argument("--lines", type=int, default=0)
+    ap.add_argument("--addr2line", default="arm-none-eabi-addr2line")
     a = ap.parse_args()
     cmd = ["qemu-system-arm", "-M", a.board, "-nographic", "-semihosting", "-icount", "shift=0",
            "-monitor", "none", "-serial", "none", "-kernel", a.elf]
@@ -67,6 +72,13 @@ def main() -> int:
         print(f"{name:40s} {100.0 * n / total:6.1f}% {n * SAMPLE_INSTR / max(frames, 1):12,.0f}")
     if outside:
         print(f"{'(outside the histogram)':40s} {100.0 * outside / total:6.1f}%")
+    if a.lines:
+        hot = sorted(slots, key=lambda kv: -kv[1])[:a.lines]
+        lines = subprocess.run([a.addr2line, "-e", a.elf] + [f"{addr:x}" for addr, _ in hot],
+                               capture_output=True, text=True).stdout.splitlines()
+        print(f"\n{'slot':>10s} {'instr/frame':>12s}  source line")
+        for (addr, n), line in zip(hot, lines):
+            print(f"{addr:10x} {n * SAMPLE_INSTR / max(frames, 1):12,.0f}  {line.split('/work/')[-1]}")
     return 0
 
 

@@ -165,13 +165,19 @@ static inline uint32_t r_rcp_q23(uint32_t w_q30)
 }
 
 /* ---- Pixel formats ----------------------------------------------------------- */
-static inline uint32_t r_565_to_888(uint16_t c)
+/* Always inlined: they sit in the per-pixel loops, where -Os would call them. */
+#if defined(__GNUC__)
+#define R_PIX_INLINE static inline __attribute__((always_inline))
+#else
+#define R_PIX_INLINE static inline
+#endif
+R_PIX_INLINE uint32_t r_565_to_888(uint16_t c)
 {
     uint32_t r = (c >> 11) & 31u, g = (c >> 5) & 63u, b = c & 31u;
     return ((r << 3 | r >> 2) << 16) | ((g << 2 | g >> 4) << 8) | (b << 3 | b >> 2);
 }
 /* Rounded to nearest: round(c * 31 / 255) etc. */
-static inline uint16_t r_888_to_565(uint32_t r, uint32_t g, uint32_t b)
+R_PIX_INLINE uint16_t r_888_to_565(uint32_t r, uint32_t g, uint32_t b)
 {
     return (uint16_t)((((r * 249u + 1014u) >> 11) << 11) | (((g * 253u + 505u) >> 10) << 5) |
                       ((b * 249u + 1014u) >> 11));
