@@ -22,7 +22,7 @@ tools: $(BUILD)/linux/mbc-render
 # Script encoder and decoder (the demo's path: script -> .mbc -> frames).
 $(BUILD)/linux/mbc-enc: $(LINUX_DIR)/mbc_enc_script.c $(HOST_OBJ) $(BUILD)/linux/script.o $(BUILD)/libmbc_enc.a $(LIB)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_ALL) -I$(LINUX_DIR) -o $@ $< $(HOST_OBJ) $(BUILD)/linux/script.o $(BUILD)/libmbc_enc.a $(LIB) \
+	$(CC) $(CFLAGS_ALL) -I$(LINUX_DIR) -Isrc -o $@ $< $(HOST_OBJ) $(BUILD)/linux/script.o $(BUILD)/libmbc_enc.a $(LIB) \
 	    $(PNG_LINK) -lm $(LDFLAGS)
 $(BUILD)/linux/mbc-dec: $(LINUX_DIR)/mbc_dec.c $(HOST_OBJ) $(LIB)
 	@mkdir -p $(@D)

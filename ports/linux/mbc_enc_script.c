@@ -3,9 +3,13 @@
  *
  *   mbc-enc MODEL.mbm SCRIPT.txt -o OUT.mbc [--texture TEX.png] [--fps N]
  *           [--max-packet BYTES] [--size WxH] [--au-step Q4] [--refresh-ms MS]
+ *           [--session-id N]
  *
  * The texture (if any) goes first, as pieces at time 0, then the script's
- * events in time order. A summary goes to stderr. */
+ * events in time order. A summary goes to stderr. The session id (docs/
+ * bitstream.md §3: a sender picks a new one per session) defaults to a
+ * checksum of what is sent, so different clips are different sessions and
+ * the same clip encodes to the same bytes. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +17,7 @@
 #include "host_util.h"
 #include "image_io.h"
 #include "script.h"
+#include "crc32.h"
 #include "mbc/encoder/writer.h"
 #include "mbc/error.h"
 
@@ -31,8 +36,10 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: mbc-enc MODEL.mbm SCRIPT.txt -o OUT.mbc [--texture TEX.png] [--fps N]\n"
                "               [--max-packet BYTES] [--size WxH] [--au-step Q4] [--refresh-ms MS]\n"
+               "               [--session-id N]\n"
                "Encodes an animation script (and a spherical texture) as an mbc bitstream.\n"
-               "  --au-step Q4    AU value step in 1/16 percent (default 16 = 1 %%)\n");
+               "  --au-step Q4    AU value step in 1/16 percent (default 16 = 1 %%)\n"
+               "  --session-id N  0..65535 (default: a checksum of the model, script and texture)\n");
 }
 
 static int option_long(const char *name, const char *v, long lo, long hi, long *out)
@@ -56,7 +63,7 @@ int main(int argc, char **argv)
     mbc_model m;
     uint8_t *model_buf = NULL, *tex = NULL;
     out_file out = { NULL, 0 };
-    long fps = 0, max_packet = 100, au_step = 16, refresh = 2000;
+    long fps = 0, max_packet = 100, au_step = 16, refresh = 2000, session_id = -1;
     unsigned ow = 176, oh = 144;
     int tw = 0, th = 0, i, err = 1;
     size_t fi = 0, mi = 0;
@@ -81,6 +88,9 @@ int main(int argc, char **argv)
             i++;
         } else if (!strcmp(a, "--refresh-ms")) {
             if (option_long(a, v, 0, 3600000, &refresh)) return 2;
+            i++;
+        } else if (!strcmp(a, "--session-id")) {
+            if (option_long(a, v, 0, 65535, &session_id)) return 2;
             i++;
         } else if (!strcmp(a, "--size") && v) {
             if (host_parse_size(argv[++i], &ow, &oh) != 0) {
@@ -129,6 +139,16 @@ int main(int argc, char **argv)
         cfg.tex_width = (uint16_t)tw;
         cfg.tex_height = (uint16_t)th;
     }
+    if (session_id < 0) {
+        /* what is sent decides the session: the events (static arrays, so
+         * their padding is zero), the model, the texture */
+        uint32_t c = mbc_crc32(m.crc, (const uint8_t *)faces, s.face_count * sizeof faces[0]);
+        c = mbc_crc32(c, (const uint8_t *)motions, s.motion_count * sizeof motions[0]);
+        if (tex)
+            c = mbc_crc32(c, tex, (size_t)tw * (size_t)th * 3u);
+        session_id = (long)((c ^ (c >> 16)) & 0xFFFFu);
+    }
+    cfg.session_id = (uint16_t)session_id;
     if (!(out.f = fopen(out_path, "wb"))) {
         perror(out_path);
         goto done;
