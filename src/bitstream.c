@@ -100,7 +100,7 @@ static int do_face(run_ctx *r, int fep)
     TRY(fep ? bs_deq_fep(r->s, e.q, &v) : bs_deq_au(r->s, e.q, &v));
     if (!r->sink)
         return MBC_OK;
-    memset(f, 0, sizeof(*f));
+    memset(&r->p->item, 0, sizeof(r->p->item));    /* no bytes of an earlier item */
     f->start_ms = bs_ticks_to_ms(e.tick, r->s->fps);
     f->duration_ms = bs_ticks_to_ms(e.dur, r->s->fps);
     f->hold_ms = bs_ticks_to_ms(e.hold, r->s->fps);
@@ -131,7 +131,7 @@ static int do_motion(run_ctx *r)
     }
     if (!r->sink)
         return MBC_OK;
-    memset(m, 0, sizeof(*m));
+    memset(&r->p->item, 0, sizeof(r->p->item));
     m->start_ms = bs_ticks_to_ms(e.tick, r->s->fps);
     m->duration_ms = bs_ticks_to_ms(e.dur, r->s->fps);
     m->mask = e.mask;
@@ -143,7 +143,7 @@ static int do_motion(run_ctx *r)
 
 static int do_refresh(run_ctx *r)
 {
-    bs_refresh_q q;
+    bs_refresh_q q = { 0 };
     TRY(bs_seg_refresh(&r->p->rdio.io, &r->p->coder, r->lim, &q));
     /* the item is scratch in pass 1 (checks only) and filled in pass 2 */
     memset(&r->p->item, 0, sizeof(r->p->item));
@@ -153,10 +153,12 @@ static int do_refresh(run_ctx *r)
     r->p->item.u.refresh.au_first = (uint16_t)q.au_first;
     r->p->item.u.refresh.au_n = (uint16_t)q.au_n;
     r->p->item.u.refresh.has_pose = q.au_first == 0;
-    r->p->item.u.refresh.shape_generation = (uint8_t)q.shape_gen;
-    r->p->item.u.refresh.shape_pieces = (uint16_t)q.shape_pieces;
-    r->p->item.u.refresh.tex_generation = (uint8_t)q.tex_gen;
-    r->p->item.u.refresh.tex_pieces = (uint16_t)q.tex_pieces;
+    if (q.au_first == 0) {                /* the part with the bookkeeping */
+        r->p->item.u.refresh.shape_generation = (uint8_t)q.shape_gen;
+        r->p->item.u.refresh.shape_pieces = (uint16_t)q.shape_pieces;
+        r->p->item.u.refresh.tex_generation = (uint8_t)q.tex_gen;
+        r->p->item.u.refresh.tex_pieces = (uint16_t)q.tex_pieces;
+    }
     emit(r, MBC_BS_REFRESH, q.tick);
     return MBC_OK;
 }
@@ -197,7 +199,7 @@ static int do_shape(run_ctx *r)
         return MBC_OK;
     if (apply)
         p->shape_have |= (uint64_t)1 << s.piece;
-    memset(&p->item.u.shape, 0, sizeof(p->item.u.shape));
+    memset(&p->item, 0, sizeof(p->item));
     p->item.u.shape.generation = (uint8_t)s.gen;
     p->item.u.shape.iterations = (uint8_t)s.iterations;
     p->item.u.shape.piece = (uint16_t)s.piece;
@@ -243,7 +245,7 @@ static int do_texture(run_ctx *r)
         bit_set(p->tex_have, t.piece);
         p->tex_count++;
     }
-    memset(&p->item.u.texture, 0, sizeof(p->item.u.texture));
+    memset(&p->item, 0, sizeof(p->item));
     p->item.u.texture.generation = (uint8_t)t.gen;
     p->item.u.texture.layer = (uint8_t)g.layer;
     p->item.u.texture.piece = (uint16_t)t.piece;
