@@ -2,6 +2,7 @@
  * spread by the packer's eq 4.1 influence lists, the jaw rotation driven
  * by AU26, and the vertex normals the renderer lights with. */
 #include "anim_internal.h"
+#include "div64.h"
 
 static int32_t shr_round(int64_t v, unsigned n)
 {
@@ -92,10 +93,10 @@ static void normalise_q14(int64_t x64, int64_t y64, int64_t z64, int16_t *out)
     uint64_t m = (uint64_t)(x64 < 0 ? -x64 : x64) | (uint64_t)(y64 < 0 ? -y64 : y64) |
                  (uint64_t)(z64 < 0 ? -z64 : z64);
     int32_t x, y, z;
-    uint32_t len;
-    int sh = 0;
-    while ((m >> sh) >= 32768u)
-        sh++;
+    uint32_t len, hi = (uint32_t)(m >> 32);
+    /* the smallest shift that brings m below 2^15: its bit length - 15 */
+    int bits = hi ? 64 - mbc_clz32(hi) : (uint32_t)m ? 32 - mbc_clz32((uint32_t)m) : 0;
+    int sh = bits > 15 ? bits - 15 : 0;
     x = (int32_t)(x64 >> sh);
     y = (int32_t)(y64 >> sh);
     z = (int32_t)(z64 >> sh);

@@ -1,6 +1,7 @@
 /* Fixed-point division, square roots and angle-unit conversions
  * (include/mbc/fixed.h, docs/fixed-point.md). Integer only. */
 #include "mbc/fixed.h"
+#include "div64.h"
 
 int32_t mbc_div_qn(int32_t a, int32_t b, unsigned n)
 {
@@ -24,9 +25,11 @@ int32_t mbc_div_qn(int32_t a, int32_t b, unsigned n)
 
 uint32_t mbc_isqrt32(uint32_t n)
 {
-    uint32_t res = 0, bit = 1u << 30;
+    uint32_t res = 0, bit;
 
-    while (bit > n) bit >>= 2;
+    if (n == 0)
+        return 0;
+    bit = 1u << ((31 - mbc_clz32(n)) & ~1);   /* the highest power of 4 <= n */
     while (bit != 0) {
         if (n >= res + bit) {
             n -= res + bit;
