@@ -52,11 +52,32 @@ R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, i
     uint64_t adx = (uint64_t)(dx < 0 ? -dx : dx), udy = (uint64_t)dy;
 
     if (adx < (udy << 6)) {
-        /* |slope| < 64 pixels a row: floor(dx 2^48 / dy) in two steps */
-        uint64_t s1 = mbc_udiv64_32(adx << 24, (uint32_t)udy), r1 = (adx << 24) - s1 * udy;
-        uint64_t s2 = mbc_udiv64_32(r1 << 24, (uint32_t)udy), r2 = (r1 << 24) - s2 * udy;
-        int64_t sl = (int64_t)((s1 << 24) + s2);
-        ed->dx = dx < 0 ? -sl - (r2 != 0) : sl;
+        /* |slope| < 64 pixels a row: floor(dx 2^48 / dy) */
+        uint64_t sl;
+        int inexact;
+#if MBC_DIV64_USE_SOFT
+        if (udy < 65536u) {
+            /* an edge under 256 rows: long division by 16-bit digits, five
+             * 32-bit divisions (adx < 2^22 is digits 1-2, then 48 zero bits) */
+            uint32_t d = (uint32_t)udy, r = 0, k;
+            sl = 0;
+            for (k = 0; k < 5; k++) {
+                uint32_t cur = (r << 16) | (k == 0 ? (uint32_t)(adx >> 16) : k == 1 ? (uint32_t)(adx & 0xFFFFu) : 0u);
+                uint32_t q = cur / d;
+                r = cur - q * d;
+                sl = (sl << 16) | q;
+            }
+            inexact = r != 0;
+        } else
+#endif
+        {
+            /* in two steps of 24 bits */
+            uint64_t s1 = mbc_udiv64_32(adx << 24, (uint32_t)udy), r1 = (adx << 24) - s1 * udy;
+            uint64_t s2 = mbc_udiv64_32(r1 << 24, (uint32_t)udy), r2 = (r1 << 24) - s2 * udy;
+            sl = (s1 << 24) + s2;
+            inexact = r2 != 0;
+        }
+        ed->dx = dx < 0 ? -(int64_t)sl - inexact : (int64_t)sl;
         if (f <= R_ONE) {
             /* first row of the edge: x(ya) + floor(f slope / 256), |f slope| < 2^62 */
             ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + ((f * ed->dx) >> R_SUB) +
