@@ -82,6 +82,7 @@ $(BUILD)/fw-host/fw-host: $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c $(MODELS_OU
 	$(CC) $(CFLAGS_ALL) -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN) -o $@ $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c \
 	    $(MODELS_OUT)/generic_head_model.c $(FW_STREAM_C) $(LIB) $(LDFLAGS)
 
-test-firmware: models $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf $(BUILD)/fw-host/fw-host
+# (the profiling build is only linked here, so that it keeps building)
+test-firmware: models $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf $(BUILD)/fw-host/fw-host $(FW_PROF_DIR)/fw-profile.elf
 	$(PYTHON) scripts/fw_check.py --build $(BUILD) --ram-budget $(FW_RAM_BUDGET) \
 	    --flash-target $(FW_CORE_FLASH_TARGET) --ram-target $(FW_RAM_TARGET)
