@@ -257,7 +257,7 @@ def test_shade_records(tmp_path):
     validate(m2)
     assert b"SHAD" not in unpack(pack(m2)).sections
     for body, reason in (("shade 2 1.5\n", "outside 0..1"), ("shade 9 0.5\n", "does not exist"),
-                         ("shade 2 0.5\nshade 2 0.4\n", "shaded twice")):
+                         ("shade 2 0.5\nshade 2 0.4\n", "listed twice")):
         bad = tmp_path / "bad.mbt"
         bad.write_text(base + body)
         with pytest.raises(ModelError) as e:

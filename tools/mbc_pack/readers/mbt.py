@@ -144,16 +144,21 @@ class _Reader:
         vals = parse_floats(f, where, "'jaw' field")
         self.jaw = Jaw(pivot=np.array(vals[0:3]), axis=np.array(vals[3:6]), max_angle_deg=vals[6], where=where)
 
+    def _vertex_fraction(self, lineno, where, f, record, label, value_word, seen):
+        """'RECORD index value': a vertex named once per record kind, a value in 0..1."""
+        index = parse_index(f[0], where, f"'{record}' vertex index")
+        value = parse_float(f[1], where, f"'{record}' {value_word}")
+        if not 0.0 <= value <= 1.0:
+            raise ModelError(where, f"{label} {index} {value_word} {f[1]} is outside 0..1")
+        if index in seen:
+            raise ModelError(where, f"{label} {index} is listed twice (first at {seen[index]})")
+        seen[index] = where
+        self.vertex_refs.append((lineno, index, label))
+        return index, value
+
     def _rec_jv(self, lineno, where, f):
-        index = parse_index(f[0], where, "'jv' vertex index")
-        weight = parse_float(f[1], where, "'jv' weight")
-        if not 0.0 <= weight <= 1.0:
-            raise ModelError(where, f"jaw vertex {index} weight {f[1]} is outside 0..1")
-        if index in self.jv_where:
-            raise ModelError(where, f"jaw vertex {index} is listed twice (first at {self.jv_where[index]})")
-        self.jv_where[index] = where
+        index, weight = self._vertex_fraction(lineno, where, f, "jv", "jaw vertex", "weight", self.jv_where)
         self.first_jv_line = self.first_jv_line or lineno
-        self.vertex_refs.append((lineno, index, "jaw vertex"))
         self.jaw_vertices.append((index, weight))
 
     def _rec_fep(self, lineno, where, f):
@@ -182,14 +187,7 @@ class _Reader:
         self.fp_where[name] = where
 
     def _rec_shade(self, lineno, where, f):
-        index = parse_index(f[0], where, "'shade' vertex index")
-        value = parse_float(f[1], where, "'shade' value")
-        if not 0.0 <= value <= 1.0:
-            raise ModelError(where, f"shade of vertex {index} is {f[1]}, outside 0..1")
-        if index in self.shade_where:
-            raise ModelError(where, f"vertex {index} is shaded twice (first at {self.shade_where[index]})")
-        self.shade_where[index] = where
-        self.vertex_refs.append((lineno, index, "shaded vertex"))
+        index, value = self._vertex_fraction(lineno, where, f, "shade", "shaded vertex", "shade", self.shade_where)
         self.shades[index] = value
 
     # ---- references, once the whole file is known ---------------------------
