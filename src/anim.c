@@ -409,8 +409,10 @@ int mbc_anim_at_rest(const mbc_anim *a)
     uint32_t i;
     if (a->face_len || a->motion_len)
         return 0;
-    for (i = 0; i < a->au_count; i++)
-        if (anim_aus(a)[i].cur_q16 != anim_aus(a)[i].stat_q16 || anim_aus(a)[i].dst_q16 != anim_aus(a)[i].stat_q16)
+    for (i = 0; i < a->au_count; i++) {
+        const anim_au *u = &anim_aus(a)[i];
+        if (u->cur_q16 != u->stat_q16 || u->dst_q16 != u->stat_q16)
             return 0;
+    }
     return 1;
 }

@@ -256,7 +256,6 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     off += part[8];
     d->shape_ctrl_q16 = (mbc_q16_t *)(void *)(base + off);
     off += align8((size_t)m->vertex_count * 12u);
-
     d->shape_mask = base + off;
     if ((err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
         return err;
