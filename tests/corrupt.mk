@@ -8,9 +8,9 @@
 #   make $(BUILD)/linux/mbc-corrupt     (also part of `make tools`)
 #   make $(BUILD)/tests/test_corruption (part of every test-c* run)
 
-CORRUPT_OBJ := $(BUILD)/linux/corrupt.o
+CORRUPT_OBJ := $(BUILD)/linux/corrupt.o $(BUILD)/linux/stream_split.o
 
-$(CORRUPT_OBJ): ports/linux/corrupt.c ports/linux/corrupt.h $(wildcard include/mbc/*.h)
+$(BUILD)/linux/corrupt.o: ports/linux/corrupt.c ports/linux/corrupt.h $(wildcard include/mbc/*.h)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -Isrc -Iports/linux -c -o $@ $<
 

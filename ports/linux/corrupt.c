@@ -9,6 +9,7 @@
 #include "mbc/decoder.h"
 #include "crc32.h"
 #include "mbc/error.h"
+#include "stream_split.h"
 
 /* ---- packets of a clean stream ------------------------------------------------- */
 
@@ -40,17 +41,15 @@ int mbc_stream_packets(const uint8_t *s, size_t len, const mbc_model *m, mbc_pkt
         }
     }
     while (off < len) {
-        int l = mbc_bs_packet_length(s + off, len - off);
-        uint16_t seq;
         uint32_t tick;
-        if (l <= 0 || (size_t)l > len - off || n >= cap ||
-            mbc_bs_packet_peek(s + off, (size_t)l, &seq, &tick) != MBC_OK) {
+        size_t l = mbc_stream_packet_at(s, len, off, &tick);
+        if (!l || n >= cap) {
             rc = -1;
             break;
         }
         memset(&pk[n], 0, sizeof pk[n]);
         pk[n].off = off;
-        pk[n].len = (size_t)l;
+        pk[n].len = l;
         pk[n].tick = tick;
         pk[n].last_event_tick = tick;
         if (p) {
@@ -60,12 +59,12 @@ int mbc_stream_packets(const uint8_t *s, size_t len, const mbc_model *m, mbc_pkt
             sink.emit = scan_emit;
             sink.user = &c;
             c.last_event = tick;
-            if (mbc_bs_parse_packet(p, s + off, (size_t)l, &sink) == MBC_OK) {
+            if (mbc_bs_parse_packet(p, s + off, l, &sink) == MBC_OK) {
                 pk[n].last_event_tick = c.last_event;
                 pk[n].refresh = (uint8_t)c.refresh;
             }
         }
-        off += (size_t)l;
+        off += l;
         n++;
     }
     free(p);
@@ -179,37 +178,11 @@ int mbc_corrupt(const uint8_t *in, size_t len, mbc_pkt_ref *pk, size_t n, const 
 
 /* ---- lockstep decoding ---------------------------------------------------------- */
 
-typedef struct cand { size_t off, len; uint32_t tick; } cand;
-
-/* As mbc-dec: a candidate whose framing and CRC check out is a packet,
- * otherwise one byte is skipped. */
-static size_t split(const uint8_t *s, size_t n, cand *out, size_t cap, uint32_t *skipped)
-{
-    size_t off = 0, k = 0;
-    *skipped = 0;
-    while (off < n && k < cap) {
-        int len = mbc_bs_packet_length(s + off, n - off);
-        uint16_t seq;
-        uint32_t tick;
-        if (len > 0 && (size_t)len <= n - off && mbc_bs_packet_peek(s + off, (size_t)len, &seq, &tick) == MBC_OK) {
-            out[k].off = off;
-            out[k].len = (size_t)len;
-            out[k].tick = tick;
-            k++;
-            off += (size_t)len;
-        } else {
-            off++;
-            (*skipped)++;
-        }
-    }
-    return k;
-}
-
 typedef struct run {
     const uint8_t *s;
-    cand *pk;
+    mbc_stream_packet *pk;
     size_t n, next;
-    uint32_t skipped;
+    size_t skipped;
     void *mem;
     mbc_decoder *d;
     uint8_t *frame;
@@ -235,14 +208,14 @@ static int run_open(run *r, const mbc_model *m, const uint8_t *s, size_t len, un
     cfg.tex_width = 256;
     cfg.tex_height = 128;
     r->s = s;
-    r->pk = (cand *)malloc((len / MBC_BS_MIN_PACKET + 1) * sizeof *r->pk);
+    r->pk = (mbc_stream_packet *)malloc((len / MBC_BS_MIN_PACKET + 1) * sizeof *r->pk);
     size = mbc_decoder_size(m, &cfg);
     r->mem = size ? malloc(size) : NULL;
     r->frame = (uint8_t *)malloc((size_t)w * h * 3);
     if (!r->pk || !r->mem || !r->frame || mbc_decoder_init(&r->d, r->mem, size, m, &cfg) != MBC_OK ||
         mbc_decoder_set_output(r->d, r->frame, NULL, (size_t)w * 3, 1, NULL, NULL) != MBC_OK)
         return -1;
-    r->n = split(s, len, r->pk, len / MBC_BS_MIN_PACKET + 1, &r->skipped);
+    r->n = mbc_stream_split(s, len, r->pk, len / MBC_BS_MIN_PACKET + 1, &r->skipped);
     return 0;
 }
 
@@ -306,12 +279,11 @@ uint32_t mbc_stream_frames(const uint8_t *s, size_t len, uint32_t tail_frames)
     size_t off = 0;
     uint32_t last = 0;
     while (off < len) {
-        int l = mbc_bs_packet_length(s + off, len - off);
-        uint16_t seq;
         uint32_t tick;
-        if (l > 0 && (size_t)l <= len - off && mbc_bs_packet_peek(s + off, (size_t)l, &seq, &tick) == MBC_OK) {
+        size_t l = mbc_stream_packet_at(s, len, off, &tick);
+        if (l) {
             last = tick > last ? tick : last;
-            off += (size_t)l;
+            off += l;
         } else {
             off++;
         }
@@ -388,7 +360,7 @@ int mbc_compare_trace(const mbc_model *m, const mbc_trace *ref, const uint8_t *b
     mbc_decoder_get_stats(b.d, &st);
     r->accepted = st.packets;
     r->rejected = st.rejected;
-    r->skipped_bytes = b.skipped;
+    r->skipped_bytes = (uint32_t)b.skipped;
     r->ref_accepted = ref->accepted;
     run_close(&b);
     for (i = 0; pk && i < (long)n; i++)

@@ -3,12 +3,15 @@
 LINUX_DIR    := ports/linux
 PNG_FLAGS    := $(shell pkg-config --cflags libpng 2>/dev/null)
 PNG_LINK     := $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng)
-HOST_OBJ     := $(BUILD)/linux/image_io.o $(BUILD)/linux/host_util.o
+HOST_OBJ     := $(BUILD)/linux/image_io.o $(BUILD)/linux/host_util.o $(BUILD)/linux/stream_split.o
 IMAGE_IO_OBJ := $(BUILD)/linux/image_io.o
 
 $(BUILD)/linux/image_io.o: $(LINUX_DIR)/image_io.c $(LINUX_DIR)/image_io.h
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) $(PNG_FLAGS) -c -o $@ $<
+$(BUILD)/linux/stream_split.o: $(LINUX_DIR)/stream_split.c $(LINUX_DIR)/stream_split.h $(wildcard include/mbc/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -c -o $@ $<
 $(BUILD)/linux/host_util.o: $(LINUX_DIR)/host_util.c $(LINUX_DIR)/host_util.h $(LINUX_DIR)/image_io.h
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -c -o $@ $<

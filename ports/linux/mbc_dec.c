@@ -16,11 +16,11 @@
 
 #include "host_util.h"
 #include "image_io.h"
+#include "stream_split.h"
 #include "mbc/bitstream.h"
 #include "mbc/decoder.h"
 #include "mbc/error.h"
 
-typedef struct packet_ref { size_t off, len; uint32_t tick; } packet_ref;
 
 static void usage(FILE *f)
 {
@@ -29,31 +29,6 @@ static void usage(FILE *f)
                "Decodes an mbc bitstream and renders its frames (Y4M or PNG).\n"
                "  --band N      render in bands of N lines (default: whole frames)\n"
                "  --tail-ms MS  keep rendering MS after the last packet (default 1000)\n");
-}
-
-/* Split the stream into packets: a candidate is kept when its framing and
- * CRC check out; otherwise one byte is skipped. Returns the count. */
-static size_t split(const uint8_t *s, size_t n, packet_ref *out, size_t cap, size_t *skipped)
-{
-    size_t off = 0, k = 0;
-    *skipped = 0;
-    while (off < n && k < cap) {
-        int len = mbc_bs_packet_length(s + off, n - off);
-        uint16_t seq;
-        uint32_t tick;
-        if (len > 0 && (size_t)len <= n - off &&
-            mbc_bs_packet_peek(s + off, (size_t)len, &seq, &tick) == MBC_OK) {
-            out[k].off = off;
-            out[k].len = (size_t)len;
-            out[k].tick = tick;
-            k++;
-            off += (size_t)len;
-        } else {
-            off++;
-            (*skipped)++;
-        }
-    }
-    return k;
 }
 
 int main(int argc, char **argv)
@@ -65,7 +40,7 @@ int main(int argc, char **argv)
     int quiet = 0, i, err = 1;
     uint8_t *model_buf = NULL, *stream = NULL, *frame = NULL;
     void *mem = NULL;
-    packet_ref *pk = NULL;
+    mbc_stream_packet *pk = NULL;
     size_t slen = 0, np = 0, next = 0, skipped = 0;
     mbc_model m;
     mbc_decoder *d;
@@ -133,7 +108,7 @@ int main(int argc, char **argv)
     mem = malloc(mbc_decoder_size(&m, &cfg) + 8);
     if (!pk || !frame || !mem || !mbc_decoder_size(&m, &cfg))
         goto done;
-    np = split(stream, slen, pk, slen / MBC_BS_MIN_PACKET + 1, &skipped);
+    np = mbc_stream_split(stream, slen, pk, slen / MBC_BS_MIN_PACKET + 1, &skipped);
     if ((err = mbc_decoder_init(&d, mem, mbc_decoder_size(&m, &cfg), &m, &cfg)) != MBC_OK ||
         (err = mbc_decoder_set_output(d, frame, NULL, (size_t)w * 3, 1, NULL, NULL)) != MBC_OK) {
         fprintf(stderr, "mbc-dec: decoder: %s\n", mbc_strerror(err));
