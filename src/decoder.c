@@ -172,9 +172,17 @@ static void on_item(void *user, const mbc_bs_item *it)
         d->new_session = it->u.packet.new_session;
         break;
     case MBC_BS_SESSION:
-        /* repeated session headers (with refresh points) change nothing */
-        if (d->new_session || !d->stats.has_session)
+        if (d->new_session || !d->stats.has_session) {
             start_session(d, &it->u.session, it->tick);
+        } else {
+            /* a repeated header (a refresh point) keeps the session; only a
+             * clock more than a frame off the schedule (a receiver that fell
+             * behind, or one that took an old packet for a restart) is set
+             * to T - 1 again (docs/bitstream.md §4) */
+            uint32_t now = mbc_anim_frame(d->anim);
+            if (now + 1u < it->tick || now > it->tick)
+                mbc_anim_set_frame(d->anim, it->tick ? it->tick - 1u : 0u);
+        }
         d->stats.has_session = 1;
         break;
     case MBC_BS_FACE:

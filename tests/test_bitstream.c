@@ -448,6 +448,35 @@ static void test_sender_restart(void **state)
     mbc_decoder_get_stats(a.d, &st);
     assert_int_equal(st.packets, 2u * (uint32_t)s->n);
     assert_int_equal(st.rejected, 0);
+    /* an old packet taken for a restart (a duplicate delivered very late):
+     * the receiver starts over, and is right again from the next refresh
+     * point, whose header puts its clock back on the stream's */
+    {
+        dec_run x;
+        int old = 0, k, last_key = 0;
+        uint16_t s0;
+        uint32_t t0;
+        for (k = 0; k < s->n; k++)
+            if (s->buf[s->off[k] + 1] & 0x01u)
+                last_key = k;
+        dec_run_open(&x, &tm.m);
+        free(b.mem);
+        dec_run_open(&b, &tm.m);
+        assert_int_equal(mbc_bs_packet_peek(s->buf + s->off[last_key], s->plen[last_key], &s0, &t0), MBC_OK);
+        for (f = 0; f <= frames; f++) {
+            if (!old && x.next > MBC_BS_RESTART_GAP + 2 && x.next < last_key - 1) {
+                /* packet 0 (session header, number 0) arrives again */
+                assert_int_equal(mbc_decoder_feed(x.d, s->buf + s->off[0], s->plen[0]), MBC_OK);
+                old = 1;
+            }
+            dec_run_frame(&x, s, f);
+            dec_run_frame(&b, s, f);
+            if (f > t0 + 2)
+                assert_true(same_anim(&tm.m, b.d, x.d));
+        }
+        assert_true(old);
+        free(x.mem);
+    }
     /* a packet with the session header only a little behind is late, not a restart */
     for (n = s->n - 2; n > 0 && !(s->buf[s->off[n] + 1] & 0x01u); n--)
         ;
