@@ -11,9 +11,11 @@
  * its last state); the next good packet is applied; a refresh point
  * restores the full animation state.
  *
- * Typical loop, at the session's frame rate:
- *   while (packet available) mbc_decoder_feed(d, pkt, len);
- *   mbc_decoder_advance(d);
+ * Typical loop, at the session's frame rate: a packet of time T is fed
+ * after frame T - 1 and before frame T is computed (docs/bitstream.md §4;
+ * mbc_bs_packet_peek() reads T), so frame f takes the packets with T <= f:
+ *   while (next packet's T <= f) mbc_decoder_feed(d, pkt, len);
+ *   mbc_decoder_advance(d);     (computes frame f)
  *   mbc_decoder_render(d);      (bands go to the display callback)  */
 #ifndef MBC_DECODER_H
 #define MBC_DECODER_H
