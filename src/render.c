@@ -12,7 +12,7 @@
 #define ALIGN8(n) (((n) + 7u) & ~(size_t)7u)
 
 typedef struct layout {
-    size_t zbuf, vert, vlight, vclip, tri, tflags, order, active, total;
+    size_t zbuf, vert, vlight, vclip, tri, tflags, order, total;
 } layout;
 
 static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned max_vertices,
@@ -38,8 +38,6 @@ static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned 
     l->tflags = off;
     off = ALIGN8(off + nt);
     l->order = off;
-    off = ALIGN8(off + nt * sizeof(uint16_t));
-    l->active = off;
     off = ALIGN8(off + nt * sizeof(uint16_t));
     l->total = off;
     return 1;
@@ -151,7 +149,6 @@ int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_c
     r->tri = (r_tri *)(void *)(base + l.tri);
     r->tflags = base + l.tflags;
     r->order = (uint16_t *)(void *)(base + l.order);
-    r->active = (uint16_t *)(void *)(base + l.active);
     /* bucket = first row >> sort_shift < 256 */
     while (((unsigned)(r->height - 1) >> r->sort_shift) > 255u)
         r->sort_shift++;

@@ -143,16 +143,18 @@ int mbc_render_band(mbc_render *r)
         band.y1 = r->height;
     clear_band(r, band.pix, band.y1 - band.y0);
 
-    /* activate the triangles whose first row's bucket is reached */
+    /* activate the triangles whose first row's bucket is reached; the
+     * active list is order[0..nactive), in the part of order already read
+     * (nactive <= cursor), so it needs no array of its own */
     s = r->sort_shift;
     last_bucket = (uint32_t)(band.y1 - 1) >> s;
     while (r->cursor < r->ntri && ((uint32_t)r->tri[r->order[r->cursor]].key >> s) <= last_bucket)
-        r->active[r->nactive++] = r->order[r->cursor++];
+        r->order[r->nactive++] = r->order[r->cursor++];
     /* rasterise in activation order; keep those that continue below */
     for (i = j = 0; i < r->nactive; i++) {
-        uint16_t t = r->active[i];
+        uint16_t t = r->order[i];
         if (r_raster_triangle(r, &r->tri[t], r->tflags[t], &band))
-            r->active[j++] = t;
+            r->order[j++] = t;
     }
     r->nactive = j;
 

@@ -95,7 +95,9 @@ struct mbc_render {
     r_tri *tri;                 /* max_triangles */
     uint8_t *tflags;
     uint16_t *order;            /* triangles sorted by key */
-    uint16_t *active;           /* triangles overlapping the current band */
+                                /* (the triangles overlapping the current band,
+                                   order[0..nactive), live in the front of
+                                   order that activation has consumed) */
     uint16_t hist[256];
 };
 

@@ -157,7 +157,7 @@ typedef struct mbc_render_config {
 
 /* Bytes of caller memory for a renderer (0 when out of range): the state,
  * a z-buffer of one band (2 bytes a pixel), 16 + 2 bytes per vertex
- * (max_vertices + MBC_RENDER_CLIP_POOL) and 13 bytes per triangle. The
+ * (max_vertices + MBC_RENDER_CLIP_POOL) and 11 bytes per triangle. The
  * band pixel buffers are extra (mbc_render_set_output). Independent of the
  * height: bands are sorted, not binned. */
 size_t mbc_render_size(unsigned width, unsigned band_lines, unsigned max_vertices,

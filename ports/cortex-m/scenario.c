@@ -17,7 +17,7 @@
 #define FW_W 176
 #define FW_H 144
 #define FW_BAND 16
-#define FW_DECODER_BYTES 136504u     /* mbc_decoder_size() at QCIF/16 lines, 256x128 texture */
+#define FW_DECODER_BYTES 134600u     /* mbc_decoder_size() at QCIF/16 lines, 256x128 texture */
 #define FW_TAIL_FRAMES 12
 
 static uint64_t decoder_mem[FW_DECODER_BYTES / 8];     /* 8-byte aligned */
