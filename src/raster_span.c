@@ -106,6 +106,18 @@ R_ALWAYS_INLINE uint32_t modulate(uint32_t c, int32_t l_q16)
            ((c & 255u) * m >> 8);
 }
 
+/* An RGB565 texel times the intensity, straight to RGB565: each channel
+ * c (l + 1) / 256 rounded (l clamped to 0..255), red and blue in one
+ * multiply (red moved to bits 16..20: the products stay below 2^13, apart). */
+R_ALWAYS_INLINE uint16_t modulate565(uint32_t c, int32_t l_q16)
+{
+    int32_t li = l_q16 >> 16;
+    uint32_t m = (uint32_t)(li < 0 ? 0 : li > 255 ? 255 : li) + 1u;
+    uint32_t rb = (((c & 0xF800u) << 5) | (c & 0x1Fu)) * m + 0x00800080u;
+    uint32_t g = ((c >> 5) & 0x3Fu) * m + 128u;
+    return (uint16_t)(((rb >> 24) << 11) | ((g >> 8) << 5) | ((rb >> 8) & 0x1Fu));
+}
+
 R_ALWAYS_INLINE void put888(uint8_t *p, int of, uint32_t c)
 {
     if (of == P565) {
@@ -154,6 +166,12 @@ R_ALWAYS_INLINE void pixels(const uint8_t *tex, unsigned lw, uint32_t wm, int32_
                 uint32_t c;
                 if (bil && !lit && of == P565) {
                     ((uint16_t *)(void *)p)[i] = (uint16_t)bilinear(tex, tf, lw, wm, hmax, u, v, 1);
+                    goto next;
+                }
+                if (!bil && lit && tf == P565 && of == P565) {
+                    ((uint16_t *)(void *)p)[i] = modulate565(
+                        ((const uint16_t *)(const void *)tex)[((((uint32_t)v >> R_TEXF) & (mask ? hm : ~0u)) << lw) |
+                                                              ((u >> R_TEXF) & wm)], l);
                     goto next;
                 }
                 if (bil)
@@ -212,6 +230,11 @@ R_ALWAYS_INLINE void pixels_fast(const uint8_t *tex, unsigned lw, uint32_t wm, i
                 uint32_t c;
                 if (bil && !lit && of == P565) {
                     *(uint16_t *)(void *)p = (uint16_t)bilinear(tex, tf, lw, wm, hmax, u, v, 1);
+                    goto next;
+                }
+                if (!bil && lit && tf == P565 && of == P565) {
+                    *(uint16_t *)(void *)p = modulate565(
+                        ((const uint16_t *)(const void *)tex)[(((uint32_t)v >> R_TEXF) << lw) | ((u >> R_TEXF) & wm)], l);
                     goto next;
                 }
                 if (bil)
