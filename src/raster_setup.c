@@ -138,11 +138,14 @@ typedef struct r_geo {
 /* Plane through the attribute values of the sorted corners: value at the
  * centre of the reference pixel (that of corner 0) and per-pixel gradients,
  * all e16. */
-R_ALWAYS_INLINE void plane(r_geo *g, int64_t a0, int64_t a1, int64_t a2, int64_t *c,
+R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *c,
                          int64_t *gx, int64_t *gy)
 {
-    int64_t d1 = a1 - a0, d2 = a2 - a0;
-    int64_t nx = d1 * g->dy2 - d2 * g->dy1, ny = d2 * g->dx1 - d1 * g->dx2, x, y;
+    /* corner values lie in [0, 2^31): differences fit 32 bits, products of
+     * them 64 (one multiply instruction on 32-bit cores) */
+    int32_t d1 = a1 - a0, d2 = a2 - a0;
+    int64_t nx = (int64_t)d1 * g->dy2 - (int64_t)d2 * g->dy1;
+    int64_t ny = (int64_t)d2 * g->dx1 - (int64_t)d1 * g->dx2, x, y;
 
     if (g->big && nx > -((int64_t)1 << 39) && nx < ((int64_t)1 << 39) &&
         ny > -((int64_t)1 << 39) && ny < ((int64_t)1 << 39)) {
@@ -157,7 +160,7 @@ R_ALWAYS_INLINE void plane(r_geo *g, int64_t a0, int64_t a1, int64_t a2, int64_t
     *gx = x;
     *gy = y;
     /* A0 + gx (centre - x0) + gy (centre - y0), offsets below one pixel */
-    *c = a0 * 65536 + ((x * g->ox + y * g->oy) >> R_SUB);
+    *c = (int64_t)a0 * 65536 + ((x * g->ox + y * g->oy) >> R_SUB);
 }
 
 int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const r_band *band)
@@ -212,9 +215,9 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
     g.big = g.area2 >= (1 << 11);
 
     /* depth: z_S * 65535 in Q15 at the corners, linear in screen space */
-    plane(&g, ((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31,
-          ((int64_t)(R_W_ONE - s1->w_q30) * r->zk) >> 31,
-          ((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31, &c.z, &c.zx, &c.zy);
+    plane(&g, (int32_t)(((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31),
+          (int32_t)(((int64_t)(R_W_ONE - s1->w_q30) * r->zk) >> 31),
+          (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.z, &c.zx, &c.zy);
     c.dz_q15 = (int32_t)((c.zx + 0x8000) >> 16);
     if (r->textured) {
         /* u with the seam (+1 width) and pole (mean of the others) corrections */
@@ -229,10 +232,12 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
             int q = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
             u[q] = (u[(q + 1) % 3] + u[(q + 2) % 3]) / 2;
         }
-        plane(&g, ((int64_t)u[k0] * s0->w_q30) >> 18, ((int64_t)u[k1] * s1->w_q30) >> 18,
-              ((int64_t)u[k2] * s2->w_q30) >> 18, &c.u, &c.ux, &c.uy);
-        plane(&g, ((int64_t)s0->v * s0->w_q30) >> 18, ((int64_t)s1->v * s1->w_q30) >> 18,
-              ((int64_t)s2->v * s2->w_q30) >> 18, &c.v, &c.vx, &c.vy);
+        plane(&g, (int32_t)(((int64_t)u[k0] * s0->w_q30) >> 18),
+              (int32_t)(((int64_t)u[k1] * s1->w_q30) >> 18),
+              (int32_t)(((int64_t)u[k2] * s2->w_q30) >> 18), &c.u, &c.ux, &c.uy);
+        plane(&g, (int32_t)(((int64_t)s0->v * s0->w_q30) >> 18),
+              (int32_t)(((int64_t)s1->v * s1->w_q30) >> 18),
+              (int32_t)(((int64_t)s2->v * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
         c.ux_q28 = c.ux >> 16;
         c.vx_q28 = c.vx >> 16;
         /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
@@ -279,8 +284,8 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         }
     }
     if (r->lit) {
-        plane(&g, (int64_t)r->vlight[i0] << 16, (int64_t)r->vlight[i1] << 16,
-              (int64_t)r->vlight[i2] << 16, &c.l, &c.lx, &c.ly);
+        plane(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
+              (int32_t)r->vlight[i2] << 16, &c.l, &c.lx, &c.ly);
         c.dl_q16 = (int32_t)((c.lx + 0x8000) >> 16);
     } else {
         c.l = (int64_t)255 << 32;
