@@ -57,16 +57,17 @@ R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, i
         int inexact;
 #if MBC_DIV64_USE_SOFT
         if (udy < 65536u) {
-            /* an edge under 256 rows: long division by 16-bit digits, five
-             * 32-bit divisions (adx < 2^22 is digits 1-2, then 48 zero bits) */
-            uint32_t d = (uint32_t)udy, r = 0, k;
-            sl = 0;
-            for (k = 0; k < 5; k++) {
-                uint32_t cur = (r << 16) | (k == 0 ? (uint32_t)(adx >> 16) : k == 1 ? (uint32_t)(adx & 0xFFFFu) : 0u);
-                uint32_t q = cur / d;
-                r = cur - q * d;
-                sl = (sl << 16) | q;
-            }
+            /* an edge under 256 rows: long division by 16-bit digits, four
+             * 32-bit divisions: adx < 2^22 itself (the slope < 64 makes
+             * its top digit's quotient 0), then three zero digits */
+            uint32_t d = (uint32_t)udy, q1 = (uint32_t)adx / d, r = (uint32_t)adx - q1 * d;
+            uint32_t q2 = (r << 16) / d, q3, q4;
+            r = (r << 16) - q2 * d;
+            q3 = (r << 16) / d;
+            r = (r << 16) - q3 * d;
+            q4 = (r << 16) / d;
+            r = (r << 16) - q4 * d;
+            sl = ((uint64_t)q1 << 48) | ((uint64_t)q2 << 32) | ((uint64_t)q3 << 16) | q4;
             inexact = r != 0;
         } else
 #endif
@@ -147,8 +148,9 @@ R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t
     int64_t nx = (int64_t)d1 * g->dy2 - (int64_t)d2 * g->dy1;
     int64_t ny = (int64_t)d2 * g->dx1 - (int64_t)d1 * g->dx2, x, y;
 
-    if (g->big && nx > -((int64_t)1 << 39) && nx < ((int64_t)1 << 39) &&
-        ny > -((int64_t)1 << 39) && ny < ((int64_t)1 << 39)) {
+    /* |nx|, |ny| < 2^39: both biased sums below 2^40 */
+    if (g->big && (((uint64_t)nx + ((uint64_t)1 << 39)) | ((uint64_t)ny + ((uint64_t)1 << 39))) <
+                      ((uint64_t)1 << 40)) {
         /* area >= 2^11 (1/32 pixel^2): |n 2^24 / area| < 2^52, no clamp */
         x = mbc_sdiv64(nx * ((int64_t)1 << 24), g->area2);
         y = mbc_sdiv64(ny * ((int64_t)1 << 24), g->area2);
