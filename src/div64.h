@@ -39,6 +39,9 @@ static inline int mbc_clz32(uint32_t v)
 /* One 16-bit digit of the quotient of (hi 2^16 + lo) by the normalised
  * divisor vn1 2^16 + vn0 (hi below it times 2^16): Knuth D's estimate from
  * the top digits, corrected at most twice. */
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* -Os would call it: 2-4 calls a division */
+#endif
 static inline uint32_t mbc_divlu_digit(uint32_t hi, uint32_t lo, uint32_t vn1, uint32_t vn0)
 {
     uint32_t q = hi / vn1, rhat = hi - q * vn1;

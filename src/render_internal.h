@@ -160,10 +160,21 @@ static inline int64_t r_plane(int64_t a, int64_t ax, int64_t ay, int64_t dx, int
 }
 
 /* ---- Exact reciprocal ------------------------------------------------------ */
-/* floor(2^53 / w) for w in [2^22, 2^30]: 1/w' in Q23 (w' = w / 2^30 >= 1/256). */
+/* floor(2^53 / w) for w in [2^22, 2^30]: 1/w' in Q23 (w' = w / 2^30 >= 1/256).
+ * Without a 64-bit divider: w normalised to v = w 2^s (top bit set), the
+ * quotient of 2^(21+s) 2^32 by v in two 16-bit digits (Hacker's Delight
+ * divlu with a zero low word), the same exact value. */
 static inline uint32_t r_rcp_q23(uint32_t w_q30)
 {
+#if MBC_DIV64_USE_SOFT
+    int s = mbc_clz32(w_q30);
+    uint32_t v = w_q30 << s, u1 = (uint32_t)1 << (21 + s), q1, q0;
+    q1 = mbc_divlu_digit(u1, 0, v >> 16, v & 0xFFFFu);
+    q0 = mbc_divlu_digit((u1 << 16) - q1 * v, 0, v >> 16, v & 0xFFFFu);
+    return (q1 << 16) + q0;
+#else
     return (uint32_t)mbc_udiv64_32((uint64_t)1 << 53, w_q30);
+#endif
 }
 
 /* ---- Pixel formats ----------------------------------------------------------- */

@@ -19,6 +19,7 @@
 /* the 32-bit-division version of the core's 64-bit divisions, on any host */
 #define MBC_DIV64_SOFT 1
 #include "div64.h"
+#include "render_internal.h" /* r_rcp_q23 */
 
 /* ---- Documented bounds (include/mbc/fixed.h), in LSB of the result ---- */
 #define BOUND_MUL 0.5
@@ -864,6 +865,20 @@ static void test_div64(void **state)
     assert_true(mbc_sdiv64(INT64_MIN, 1) == INT64_MIN);
     assert_true(mbc_sdiv64(-7, INT64_C(1) << 40) == 0);
     assert_true(mbc_sdiv64(INT64_MAX, INT64_C(1) << 40) == INT64_MAX / (INT64_C(1) << 40));
+    /* the renderer's reciprocal floor(2^53 / w), w in [2^22, 2^30]: every
+     * power of two and its neighbours, then random values */
+    for (i = 22; i <= 30; i++) {
+        uint32_t w = (uint32_t)1 << i;
+        assert_true(r_rcp_q23(w) == (UINT64_C(1) << 53) / w);
+        if (i > 22)
+            assert_true(r_rcp_q23(w - 1) == (UINT64_C(1) << 53) / (w - 1));
+        if (i < 30)
+            assert_true(r_rcp_q23(w + 1) == (UINT64_C(1) << 53) / (w + 1));
+    }
+    for (k = 0; k < 2000000; k++) {
+        uint32_t w = ((uint32_t)1 << 22) + (uint32_t)(rng64() % (((uint64_t)1 << 30) - ((uint64_t)1 << 22) + 1));
+        assert_true(r_rcp_q23(w) == (UINT64_C(1) << 53) / w);
+    }
 }
 
 int main(void)
