@@ -30,8 +30,9 @@ static void apply_aus(mbc_anim *a)
         for (k = 0; k < s->influence_count; k++) {
             uint16_t v, w;
             mbc_model_au_influence(&a->model, s->influence_first + k, &v, &w);
-            for (c = 0; c < 3; c++)
-                pos[3u * v + (uint32_t)c] += shr_round((int64_t)d[c] * w, 15);
+            for (c = 0; c < 3; c++) /* modulo 2^32: no overflow with extreme AU vectors */
+                pos[3u * v + (uint32_t)c] =
+                    (mbc_q16_t)((uint32_t)pos[3u * v + (uint32_t)c] + (uint32_t)shr_round((int64_t)d[c] * w, 15));
         }
     }
 }
@@ -111,9 +112,12 @@ static void normalise_q14(int64_t x64, int64_t y64, int64_t z64, int16_t *out)
 }
 
 /* Vertex normal = normalised sum of the adjacent faces' cross products
- * (area-weighted), to Q2.14. The sums are exact: |coordinates| < 2^24
- * (model limit) gives products below 2^51, and at most ANIM_MAX_VALENCE
- * faces a vertex keeps the sum inside int64. */
+ * (area-weighted), to Q2.14. The sums are exact for coordinates within the
+ * model's limit (|c| < 2^24: edges below 2^25, products below 2^51, and at
+ * most ANIM_MAX_VALENCE faces a vertex keeps the sum inside int64). A
+ * vertex that extreme AU vectors pushed far outside gets a meaningless
+ * normal, never an overflow: edges and sums wrap (32x32->64 products). */
+#define EDGE(a, b) ((int32_t)((uint32_t)(a) - (uint32_t)(b)))
 static void compute_normals(mbc_anim *a)
 {
     const mbc_q16_t *p = anim_pos(a);
@@ -125,21 +129,22 @@ static void compute_normals(mbc_anim *a)
     for (t = 0; t < a->model.triangle_count; t++) {
         uint16_t v[3];
         const mbc_q16_t *p0, *p1, *p2;
-        int64_t e1x, e1y, e1z, e2x, e2y, e2z, cx, cy, cz;
+        int32_t e1x, e1y, e1z, e2x, e2y, e2z;
+        int64_t cx, cy, cz;
         mbc_model_triangle(&a->model, t, v);
         p0 = p + 3u * v[0];
         p1 = p + 3u * v[1];
         p2 = p + 3u * v[2];
-        e1x = (int64_t)p1[0] - p0[0]; e1y = (int64_t)p1[1] - p0[1]; e1z = (int64_t)p1[2] - p0[2];
-        e2x = (int64_t)p2[0] - p0[0]; e2y = (int64_t)p2[1] - p0[1]; e2z = (int64_t)p2[2] - p0[2];
-        cx = e1y * e2z - e1z * e2y;
-        cy = e1z * e2x - e1x * e2z;
-        cz = e1x * e2y - e1y * e2x;
+        e1x = EDGE(p1[0], p0[0]); e1y = EDGE(p1[1], p0[1]); e1z = EDGE(p1[2], p0[2]);
+        e2x = EDGE(p2[0], p0[0]); e2y = EDGE(p2[1], p0[1]); e2z = EDGE(p2[2], p0[2]);
+        cx = (int64_t)e1y * e2z - (int64_t)e1z * e2y;
+        cy = (int64_t)e1z * e2x - (int64_t)e1x * e2z;
+        cz = (int64_t)e1x * e2y - (int64_t)e1y * e2x;
         for (i = 0; i < 3; i++) {
             int64_t *q = acc + 3u * v[i];
-            q[0] += cx;
-            q[1] += cy;
-            q[2] += cz;
+            q[0] = (int64_t)((uint64_t)q[0] + (uint64_t)cx);
+            q[1] = (int64_t)((uint64_t)q[1] + (uint64_t)cy);
+            q[2] = (int64_t)((uint64_t)q[2] + (uint64_t)cz);
         }
     }
     /* in place: normal i (6 bytes at 6 i) lands on accumulators already read */
