@@ -17,7 +17,9 @@
  * band (dy < 2^21, rows < 2^13). So the columns are those of exact
  * arithmetic: shared edges split pixels exactly (no cracks, no double
  * writes), and a band starting mid-triangle sees the same pixels as the
- * whole frame.
+ * whole frame (it starts an edge k slope steps from the edge's first row:
+ * the same values; only edges steeper than 64 pixels a row, a few rows
+ * tall, are positioned at the row exactly instead).
  *
  * Attributes (z, U = u w, V = v w, light) are planes over pixel centres with
  * 16 extra fractional bits (_e16); row values are exact integer functions of
@@ -83,8 +85,16 @@ R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, i
             /* first row of the edge: x(ya) + floor(f slope / 256), |f slope| < 2^62 */
             ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + ((f * ed->dx) >> R_SUB) +
                     (F48 - 1);
-            return;
+        } else {
+            /* a later row (a band starting mid-edge): k steps of the slope
+             * from the first row, the very value the whole frame reaches
+             * (|k slope| stays within the edge's width, < 2^14 pixels) */
+            const int32_t first = ((ya - R_HALF) >> R_SUB) + 1;
+            const int64_t f0 = (int64_t)first * R_ONE + R_HALF - ya; /* (0, 256] */
+            ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + ((f0 * ed->dx) >> R_SUB) +
+                    (F48 - 1) + (int64_t)(row - first) * ed->dx;
         }
+        return;
     } else {
         /* the edge spans less than 2^13 / 64 pixels vertically */
         int64_t q = floordiv64(dx, dy);
