@@ -36,6 +36,12 @@ static inline int mbc_clz32(uint32_t v)
 #endif
 }
 
+/* Leading zero bits of v > 0 (64 bits). */
+static inline int mbc_clz64(uint64_t v)
+{
+    return (v >> 32) ? mbc_clz32((uint32_t)(v >> 32)) : 32 + mbc_clz32((uint32_t)v);
+}
+
 /* One 16-bit digit of the quotient of (hi 2^16 + lo) by the normalised
  * divisor vn1 2^16 + vn0 (hi below it times 2^16): Knuth D's estimate from
  * the top digits, corrected at most twice. */

@@ -142,9 +142,43 @@ typedef struct r_geo {
     int32_t x0, y0, dx1, dy1, dx2, dy2;
     int32_t ox, oy;  /* reference pixel centre minus corner 0, Q8 (-256, 256) */
     int64_t area2;   /* > 0 (signs folded into the differences) */
-    int big;         /* area2 >= 2^11: gradients need no clamp */
+    int big;         /* area2 >= 2^11: gradients from the reciprocal, no clamp */
     int sat;         /* a gradient saturated (a triangle thinner than 1/32 pixel) */
+    uint32_t rcp;    /* 1 / area2 ~ rcp 2^-(31 + e) (area_rcp) */
+    int e;
 } r_geo;
+
+/* One reciprocal for all gradients of a triangle (one division instead of
+ * eight; they cost 50-60 instructions each on a 32-bit core): area2 ~
+ * m 2^(e - 32) with m its top 32 bits (top bit set), rcp = floor((2^63 - 1)
+ * / m). Relative error below 2^-30, far below what the planes' 16 extra
+ * bits need; the same integers on every target. */
+static inline void area_rcp(r_geo *g)
+{
+    const uint64_t a = (uint64_t)g->area2;
+    const int e = 64 - mbc_clz64(a);
+    const uint32_t m = e > 32 ? (uint32_t)(a >> (e - 32)) : (uint32_t)(a << (32 - e));
+    g->rcp = (uint32_t)mbc_udiv64_32(((uint64_t)1 << 63) - 1u, m);
+    g->e = e;
+}
+
+/* n 2^24 / area2 from the reciprocal, |n| < 2^39 and area2 >= 2^11 (so
+ * |result| <= 2^52 (1 + 2^-30)): |n| shortened to 32 bits, one 32x32->64
+ * multiply, truncated toward zero. */
+R_ALWAYS_INLINE int64_t grad_rcp(const r_geo *g, int64_t n)
+{
+    uint64_t an = n < 0 ? 0u - (uint64_t)n : (uint64_t)n;
+    int sh = 7 + g->e;
+    uint64_t q;
+
+    if (an >> 32) {
+        const int drop = 32 - mbc_clz64(an); /* 1..7 */
+        an >>= drop;
+        sh -= drop;
+    }
+    q = ((uint64_t)(uint32_t)an * g->rcp) >> sh;
+    return n < 0 ? -(int64_t)q : (int64_t)q;
+}
 
 /* Plane through the attribute values of the sorted corners: value at the
  * centre of the reference pixel (that of corner 0) and per-pixel gradients,
@@ -161,9 +195,9 @@ R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t
     /* |nx|, |ny| < 2^39: both biased sums below 2^40 */
     if (g->big && (((uint64_t)nx + ((uint64_t)1 << 39)) | ((uint64_t)ny + ((uint64_t)1 << 39))) <
                       ((uint64_t)1 << 40)) {
-        /* area >= 2^11 (1/32 pixel^2): |n 2^24 / area| < 2^52, no clamp */
-        x = mbc_sdiv64(nx * ((int64_t)1 << 24), g->area2);
-        y = mbc_sdiv64(ny * ((int64_t)1 << 24), g->area2);
+        /* area >= 2^11 (1/32 pixel^2): |n 2^24 / area| <= 2^52, no clamp */
+        x = grad_rcp(g, nx);
+        y = grad_rcp(g, ny);
     } else {
         x = grad(nx, g->area2);
         y = grad(ny, g->area2);
@@ -225,6 +259,8 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         g.dy2 = -g.dy2;
     }
     g.big = g.area2 >= (1 << 11);
+    if (g.big)
+        area_rcp(&g);
 
     /* depth: z_S * 65535 in Q15 at the corners, linear in screen space */
     plane(&g, (int32_t)(((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31),
