@@ -286,6 +286,13 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         plane(&g, (int32_t)(((int64_t)s0->v * s0->w_q30) >> 18),
               (int32_t)(((int64_t)s1->v * s1->w_q30) >> 18),
               (int32_t)(((int64_t)s2->v * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
+        c.tex = (const uint8_t *)r->tex.texels;
+        c.wm = r->tex.width - 1u;
+        c.hmax = (int32_t)r->tex.height - 1;
+        c.lw = r->tex.log2_width;
+        c.shu = (uint8_t)(31 - r->tex.log2_width);
+        c.shv = (uint8_t)(31 - r->tex.log2_height);
+        c.zc = r->zc;
         c.ux_q28 = c.ux >> 16;
         c.vx_q28 = c.vx >> 16;
         /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */

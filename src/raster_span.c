@@ -376,17 +376,17 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
     z = (uint32_t)(ze >> 16);
     if (z > R_ZMAX_Q15) /* also negative values */
         z = ze < 0 ? 0 : R_ZMAX_Q15;
-    w = R_W_ONE - (uint32_t)(((uint64_t)z * r->zc) >> 33);
+    w = R_W_ONE - (uint32_t)(((uint64_t)z * t->zc) >> 33);
     rcp = r_rcp_q23(w);
     {
-        int64_t uq = r_wmul(ue >> 16, rcp) >> (31 - r->tex.log2_width);
-        int64_t vq = r_wmul(ve >> 16, rcp) >> (31 - r->tex.log2_height);
+        int64_t uq = r_wmul(ue >> 16, rcp) >> t->shu;
+        int64_t vq = r_wmul(ve >> 16, rcp) >> t->shv;
         u0 = (uint32_t)uq;
         v0 = (int32_t)vq;
         if (n > 1) {
             int64_t a = (t->wx * rcp) >> 23; /* w_x / w, Q32 per pixel */
-            int64_t su = (r_wmul(t->ux_q28, rcp) >> (31 - r->tex.log2_width)) - (r_wmul(uq, a) >> 32);
-            int64_t sv = (r_wmul(t->vx_q28, rcp) >> (31 - r->tex.log2_height)) - (r_wmul(vq, a) >> 32);
+            int64_t su = (r_wmul(t->ux_q28, rcp) >> t->shu) - (r_wmul(uq, a) >> 32);
+            int64_t sv = (r_wmul(t->vx_q28, rcp) >> t->shv) - (r_wmul(vq, a) >> 32);
             int64_t sau = r_wmul(su, a) >> 32, sav = r_wmul(sv, a) >> 32;
             if (!t->tsafe && !taylor_ok(su, sv, a, n - 1)) {
                 span_general(r, t, zb, p, n, ze, ue, ve, l);
@@ -399,15 +399,13 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
         }
     }
     if (depth)
-        pixels_fast((const uint8_t *)r->tex.texels, r->tex.log2_width, r->tex.width - 1u,
-                    (int32_t)r->tex.height - 1, zb, p, n, z, t->dz_q15,
+        pixels_fast(t->tex, t->lw, t->wm, t->hmax, zb, p, n, z, t->dz_q15,
                     ((uint64_t)u0 << 32) + (uint64_t)(uint32_t)v0,
                     ((uint64_t)(uint32_t)du << 32) + (uint64_t)(int64_t)dv,
                     ((uint64_t)(uint32_t)ddu << 32) + (uint64_t)(int64_t)ddv, l, t->dl_q16, tf,
                     of, bil, lit);
     else
-        pixels((const uint8_t *)r->tex.texels, r->tex.log2_width, r->tex.width - 1u,
-               (int32_t)r->tex.height - 1, zb, p, n, z, t->dz_q15, u0, du, ddu, v0, dv, ddv, l,
+        pixels(t->tex, t->lw, t->wm, t->hmax, zb, p, n, z, t->dz_q15, u0, du, ddu, v0, dv, ddv, l,
                t->dl_q16, tf, of, bil, lit, depth, 0);
 }
 

@@ -133,6 +133,13 @@ typedef struct r_tctx {
     int32_t vsafe;                      /* 1: v cannot leave the texture (no checks) */
     int32_t tsafe;                      /* 1: every span of up to mlim + 1 pixels is within
                                            the Taylor bound (no per-span check) */
+    /* the texture and camera constants the spans need, copied here: the
+     * pixel stores could alias the renderer's fields (reloads per span) */
+    const uint8_t *tex;
+    uint32_t wm;                        /* width - 1 */
+    int32_t hmax;                       /* height - 1 */
+    uint8_t lw, shu, shv;               /* log2 width, 31 - log2 width, 31 - log2 height */
+    uint64_t zc;
     uint16_t *zrow;                     /* depth row of the first row */
     uint8_t *prow;                      /* pixel row of the first row */
     size_t stride;
