@@ -333,9 +333,27 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
                              ((hi * amax) >> 32);
                 if (sv > smax) smax = sv;
             }
-            e = (amax * c.mlim) >> 16;
-            c.tsafe = !g.sat && smax < ((int64_t)1 << 36) &&
-                      ((smax * c.mlim) >> 8) * ((e * e) >> 16) <= ((int64_t)1 << 20);
+            /* no span is longer than the triangle is wide (a span of n pixels
+             * has n - 1 <= (x_max - x_min) / 256) */
+            {
+                int32_t xlo = s0->x_q8, xhi = s0->x_q8, mt;
+                if (s1->x_q8 < xlo) xlo = s1->x_q8;
+                if (s1->x_q8 > xhi) xhi = s1->x_q8;
+                if (s2->x_q8 < xlo) xlo = s2->x_q8;
+                if (s2->x_q8 > xhi) xhi = s2->x_q8;
+                mt = (xhi - xlo) >> R_SUB;
+                if (mt > c.mlim) mt = c.mlim;
+                if (g.sat || smax >= ((int64_t)1 << 36))
+                    mt = 0;
+                /* the longest segment for which it holds everywhere, from there
+                 * down (a few steps at most: the bound grows as m^3) */
+                for (; mt > 0; mt--) {
+                    e = (amax * mt) >> 16;
+                    if (((smax * mt) >> 8) * ((e * e) >> 16) <= ((int64_t)1 << 20))
+                        break;
+                }
+                c.mfast = mt;
+            }
         }
     }
     if (r->lit) {

@@ -388,7 +388,7 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
             int64_t su = (r_wmul(t->ux_q28, rcp) >> t->shu) - (r_wmul(uq, a) >> 32);
             int64_t sv = (r_wmul(t->vx_q28, rcp) >> t->shv) - (r_wmul(vq, a) >> 32);
             int64_t sau = r_wmul(su, a) >> 32, sav = r_wmul(sv, a) >> 32;
-            if (!t->tsafe && !taylor_ok(su, sv, a, n - 1)) {
+            if (n - 1 > t->mfast && !taylor_ok(su, sv, a, n - 1)) {
                 span_general(r, t, zb, p, n, ze, ue, ve, l);
                 return;
             }

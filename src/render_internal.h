@@ -131,8 +131,8 @@ typedef struct r_tctx {
     int32_t mlim;                       /* segments of up to mlim + 1 pixels keep
                                            |k w_x / w| <= 1/16 anywhere in the triangle */
     int32_t vsafe;                      /* 1: v cannot leave the texture (no checks) */
-    int32_t tsafe;                      /* 1: every span of up to mlim + 1 pixels is within
-                                           the Taylor bound (no per-span check) */
+    int32_t mfast;                      /* spans of up to mfast + 1 pixels are within the
+                                           Taylor bound everywhere (no per-span check) */
     /* the texture and camera constants the spans need, copied here: the
      * pixel stores could alias the renderer's fields (reloads per span) */
     const uint8_t *tex;
