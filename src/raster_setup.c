@@ -72,6 +72,12 @@ R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, i
             sl = ((uint64_t)q1 << 48) | ((uint64_t)q2 << 32) | ((uint64_t)q3 << 16) | q4;
             inexact = r != 0;
         } else
+#else
+        if (adx < 32768u) {
+            /* a native 64-bit divider: adx 2^48 fits 63 bits */
+            sl = (adx << 48) / udy;
+            inexact = sl * udy != adx << 48;
+        } else
 #endif
         {
             /* in two steps of 24 bits */
