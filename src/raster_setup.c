@@ -225,18 +225,21 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
     r_geo g;
     r_edge el, es;
     int keep, mid_left;
+    int32_t y0 = vt[i0].y_q8, y1 = vt[i1].y_q8, y2 = vt[i2].y_q8, ty;
 
     /* sort the corners by y (k* keep their submission positions) */
-    if (vt[i0].y_q8 > vt[i1].y_q8) { tmp = i0; i0 = i1; i1 = tmp; tmp = k0; k0 = k1; k1 = tmp; }
-    if (vt[i1].y_q8 > vt[i2].y_q8) { tmp = i1; i1 = i2; i2 = tmp; tmp = k1; k1 = k2; k2 = tmp; }
-    if (vt[i0].y_q8 > vt[i1].y_q8) { tmp = i0; i0 = i1; i1 = tmp; tmp = k0; k0 = k1; k1 = tmp; }
+    if (y0 > y1) { tmp = i0; i0 = i1; i1 = tmp; tmp = k0; k0 = k1; k1 = tmp; ty = y0; y0 = y1; y1 = ty; }
+    if (y1 > y2) { tmp = i1; i1 = i2; i2 = tmp; tmp = k1; k1 = k2; k2 = tmp; ty = y1; y1 = y2; y2 = ty; }
+    if (y0 > y1) { tmp = i0; i0 = i1; i1 = tmp; tmp = k0; k0 = k1; k1 = tmp; ty = y0; y0 = y1; y1 = ty; }
+    top = ((y0 - R_HALF) >> R_SUB) + 1;
+    midl = (y1 - R_HALF) >> R_SUB;             /* last row of the upper part */
+    bot = (y2 - R_HALF) >> R_SUB;
+    keep = bot >= band->y1;
+    if (top >= band->y1 || bot < band->y0)
+        return keep;                           /* no row in this band */
     s0 = &vt[i0];
     s1 = &vt[i1];
     s2 = &vt[i2];
-    top = ((s0->y_q8 - R_HALF) >> R_SUB) + 1;
-    midl = (s1->y_q8 - R_HALF) >> R_SUB;       /* last row of the upper part */
-    bot = (s2->y_q8 - R_HALF) >> R_SUB;
-    keep = bot >= band->y1;
     ra = top > band->y0 ? top : band->y0;
     rb = bot < band->y1 - 1 ? bot : band->y1 - 1;
     if (ra > rb)
@@ -310,9 +313,9 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         {
             uint32_t wmin = s0->w_q30 < s1->w_q30 ? s0->w_q30 : s1->w_q30;
             uint32_t rcpmax;
-            int64_t amax, smax, e;
+            int64_t amax, smax;
             int32_t vlo = s0->v, vhi = s0->v, uhi;
-            int64_t lo, hi, margin;
+            int32_t lo, hi, margin; /* v texels Q20: below 2^30 */
             if (s2->w_q30 < wmin) wmin = s2->w_q30;
             rcpmax = r_rcp_q23(wmin);
             amax = ((c.wx < 0 ? -c.wx : c.wx) * rcpmax) >> 23;
@@ -324,10 +327,10 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
             if (s1->v > vhi) vhi = s1->v;
             if (s2->v < vlo) vlo = s2->v;
             if (s2->v > vhi) vhi = s2->v;
-            lo = (int64_t)vlo << (r->tex.log2_height + R_TEXF - 16);
-            hi = (int64_t)vhi << (r->tex.log2_height + R_TEXF - 16);
+            lo = vlo << (r->tex.log2_height + R_TEXF - 16);
+            hi = vhi << (r->tex.log2_height + R_TEXF - 16);
             margin = ((hi - lo) >> 7) + (1 << 12);
-            c.vsafe = !g.sat && lo >= margin && hi + margin < ((int64_t)r->tex.height << R_TEXF);
+            c.vsafe = !g.sat && lo >= margin && hi + margin < ((int32_t)r->tex.height << R_TEXF);
             /* does the Taylor bound |s| m (a m)^2 <= 2^-8 texel hold for every
              * span of up to mlim + 1 pixels? |du/dx| <= (|U_x| + u |W_x|) / W */
             uhi = u[0] > u[1] ? u[0] : u[1];
@@ -336,7 +339,7 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
                     ((((int64_t)uhi << (r->tex.log2_width + R_TEXF - 16)) * amax) >> 32));
             {
                 int64_t sv = (((c.vx_q28 < 0 ? -c.vx_q28 : c.vx_q28) * rcpmax) >> (31 - r->tex.log2_height)) +
-                             ((hi * amax) >> 32);
+                             (((int64_t)hi * amax) >> 32);
                 if (sv > smax) smax = sv;
             }
             /* no span is longer than the triangle is wide (a span of n pixels
@@ -349,14 +352,20 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
                 if (s2->x_q8 > xhi) xhi = s2->x_q8;
                 mt = (xhi - xlo) >> R_SUB;
                 if (mt > c.mlim) mt = c.mlim;
-                if (g.sat || smax >= ((int64_t)1 << 36))
+                if (g.sat || smax >= ((int64_t)1 << 35))
                     mt = 0;
                 /* the longest segment for which it holds everywhere, from there
-                 * down (a few steps at most: the bound grows as m^3) */
-                for (; mt > 0; mt--) {
-                    e = (amax * mt) >> 16;
-                    if (((smax * mt) >> 8) * ((e * e) >> 16) <= ((int64_t)1 << 20))
-                        break;
+                 * down (a few steps at most: the bound grows as m^3). With
+                 * mt >= 1, amax mt <= 2^28 (mlim) and smax < 2^35: 32-bit
+                 * factors, smax rounded up */
+                {
+                    const uint32_t a32 = (uint32_t)amax, s32 = (uint32_t)(smax >> 4) + 1u;
+                    for (; mt > 0; mt--) {
+                        uint32_t e = (a32 * (uint32_t)mt) >> 16; /* |a m|, Q16, <= 2^12 */
+                        uint32_t sm = (uint32_t)(((uint64_t)s32 * (uint32_t)mt) >> 4);
+                        if ((uint64_t)sm * ((e * e) >> 16) <= ((uint64_t)1 << 20))
+                            break;
+                    }
                 }
                 c.mfast = mt;
             }
