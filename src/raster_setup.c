@@ -186,11 +186,10 @@ R_ALWAYS_INLINE int64_t grad_rcp(const r_geo *g, int64_t n)
     return n < 0 ? -(int64_t)q : (int64_t)q;
 }
 
-/* Plane through the attribute values of the sorted corners: value at the
- * centre of the reference pixel (that of corner 0) and per-pixel gradients,
- * all e16. */
-R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *c,
-                         int64_t *gx, int64_t *gy)
+/* Gradients of the plane through the attribute values of the sorted
+ * corners, per pixel, e16. */
+R_ALWAYS_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *gx,
+                               int64_t *gy)
 {
     /* corner values lie in [0, 2^31): differences fit 32 bits, products of
      * them 64 (one multiply instruction on 32-bit cores) */
@@ -211,8 +210,30 @@ R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t
     }
     *gx = x;
     *gy = y;
+}
+
+/* The plane e16: value at the centre of the reference pixel (that of
+ * corner 0) and per-pixel gradients. */
+R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *c,
+                           int64_t *gx, int64_t *gy)
+{
+    gradients(g, a0, a1, a2, gx, gy);
     /* A0 + gx (centre - x0) + gy (centre - y0), offsets below one pixel */
-    *c = (int64_t)a0 * 65536 + ((x * g->ox + y * g->oy) >> R_SUB);
+    *c = (int64_t)a0 * 65536 + ((*gx * g->ox + *gy * g->oy) >> R_SUB);
+}
+
+/* The plane in 32 bits (depth, light): gradients rounded to the attribute's
+ * own fraction, the reference value from them; gx64 keeps the e16 x
+ * gradient. */
+R_ALWAYS_INLINE void plane32(r_geo *g, int32_t a0, int32_t a1, int32_t a2, uint32_t *c,
+                             int32_t *gx, int32_t *gy, int64_t *gx64)
+{
+    int64_t x, y;
+    gradients(g, a0, a1, a2, &x, &y);
+    *gx64 = x;
+    *gx = (int32_t)((x + 0x8000) >> 16);
+    *gy = (int32_t)((y + 0x8000) >> 16);
+    *c = (uint32_t)a0 + (uint32_t)(((int64_t)*gx * g->ox + (int64_t)*gy * g->oy) >> R_SUB);
 }
 
 int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const r_band *band)
@@ -225,6 +246,7 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
     r_geo g;
     r_edge el, es;
     int keep, mid_left;
+    int64_t pzx, plx; /* depth and light x gradients, e16 */
     int32_t y0 = vt[i0].y_q8, y1 = vt[i1].y_q8, y2 = vt[i2].y_q8, ty;
 
     /* sort the corners by y (k* keep their submission positions) */
@@ -272,10 +294,10 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         area_rcp(&g);
 
     /* depth: z_S * 65535 in Q15 at the corners, linear in screen space */
-    plane(&g, (int32_t)(((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31),
+    plane32(&g, (int32_t)(((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31),
           (int32_t)(((int64_t)(R_W_ONE - s1->w_q30) * r->zk) >> 31),
-          (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.z, &c.zx, &c.zy);
-    c.dz_q15 = (int32_t)((c.zx + 0x8000) >> 16);
+          (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.z_q15, &c.dz_q15,
+          &c.zy_q15, &pzx);
     if (r->textured) {
         /* u with the seam (+1 width) and pole (mean of the others) corrections */
         int32_t u[3];
@@ -305,7 +327,7 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         c.ux_q28 = c.ux >> 16;
         c.vx_q28 = c.vx >> 16;
         /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
-        c.wx = -(((c.zx >> 14) * (int64_t)(r->zc >> 8)) >> 25);
+        c.wx = -(((pzx >> 14) * (int64_t)(r->zc >> 8)) >> 25);
         if (c.wx > ((int64_t)1 << 31)) c.wx = (int64_t)1 << 31;
         if (c.wx < -((int64_t)1 << 31)) c.wx = -((int64_t)1 << 31);
         /* longest segment with |a k| <= 1/16 for a = w_x / w anywhere in the
@@ -372,12 +394,13 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         }
     }
     if (r->lit) {
-        plane(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
-              (int32_t)r->vlight[i2] << 16, &c.l, &c.lx, &c.ly);
-        c.dl_q16 = (int32_t)((c.lx + 0x8000) >> 16);
+        uint32_t l0;
+        plane32(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
+                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16, &plx);
+        c.l_q16 = (int32_t)l0;
     } else {
-        c.l = (int64_t)255 << 32;
-        c.lx = c.ly = 0;
+        c.l_q16 = 255 << 16;
+        c.ly_q16 = 0;
         c.dl_q16 = 0;
     }
     c.stride = band->stride;

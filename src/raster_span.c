@@ -264,15 +264,13 @@ typedef struct knot {
     int64_t u64;      /* u before the wrap, for the derivative */
 } knot;
 
-/* Exact u, v at a pixel from the z, U, V planes there (e16). */
-R_ALWAYS_INLINE void knot_at(const mbc_render *r, int64_t ze, int64_t ue, int64_t ve, knot *k)
+/* Exact u, v at a pixel from the depth (clamped) and the U, V planes there (e16). */
+R_ALWAYS_INLINE void knot_at(const mbc_render *r, uint32_t z, int64_t ue, int64_t ve, knot *k)
 {
     const int32_t vmax = ((int32_t)r->tex.height << R_TEXF) - 1 - VMARGIN;
-    uint32_t z = (uint32_t)(ze >> 16), w;
+    uint32_t w;
     int64_t vq;
 
-    if (z > R_ZMAX_Q15) /* also negative values */
-        z = ze < 0 ? 0 : R_ZMAX_Q15;
     w = R_W_ONE - (uint32_t)(((uint64_t)z * r->zc) >> 33);
     k->rcp = r_rcp_q23(w);
     k->u64 = r_wmul(ue >> 16, k->rcp) >> (31 - r->tex.log2_width);
@@ -322,18 +320,17 @@ R_ALWAYS_INLINE int segment(const mbc_render *r, const r_tctx *t, const knot *k,
 /* The general span: segments of at most R_SEG + 1 pixels, halved until the
  * bound holds, down to single exact pixels. Run-time modes (rare path). */
 static void span_general(const mbc_render *r, const r_tctx *t, uint16_t *zb, uint8_t *p,
-                         int32_t n, int64_t ze, int64_t ue, int64_t ve, int32_t l)
+                         int32_t n, uint32_t z, int64_t ue, int64_t ve, int32_t l)
 {
     const int tf = r->tex.format, of = r->format, lit = r->lit;
     const int bil = (r->params.flags & MBC_RENDER_BILINEAR) != 0;
     const int depth = (r->params.flags & MBC_RENDER_NO_DEPTH) == 0;
     const unsigned bpp = r->bpp;
-    uint32_t z = (uint32_t)(ze >> 16);
 
     while (n > 0) {
         int32_t m = n - 1 > R_SEG ? R_SEG : n - 1, du = 0, ddu = 0, dv = 0, ddv = 0;
         knot k;
-        knot_at(r, ze, ue, ve, &k);
+        knot_at(r, r_z_clamp(z), ue, ve, &k);
         while (m > 0 && !segment(r, t, &k, m, &du, &ddu, &dv, &ddv))
             m >>= 1;
         if (m == 0)
@@ -347,7 +344,6 @@ static void span_general(const mbc_render *r, const r_tctx *t, uint16_t *zb, uin
         p += (size_t)m * bpp;
         z += (uint32_t)(t->dz_q15 * m);
         l += t->dl_q16 * m;
-        ze = r_wadd(ze, r_wmul(t->zx, m));
         ue = r_wadd(ue, r_wmul(t->ux, m));
         ve = r_wadd(ve, r_wmul(t->vx, m));
     }
@@ -360,22 +356,20 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
                               int lit, int depth)
 {
     const int64_t dx = x0 - t->c0, dy = row - t->r0;
-    int64_t ze = r_plane(t->z, t->zx, t->zy, dx, dy);
+    const uint32_t zs = r_z_at(t, (int32_t)dx, (int32_t)dy);
     int64_t ue = r_plane(t->u, t->ux, t->uy, dx, dy);
     int64_t ve = r_plane(t->v, t->vx, t->vy, dx, dy);
-    int32_t l = lit ? (int32_t)(r_plane(t->l, t->lx, t->ly, dx, dy) >> 16) : 0;
+    int32_t l = lit ? r_l_at(t, (int32_t)dx, (int32_t)dy) : 0;
     int32_t du = 0, ddu = 0, dv = 0, ddv = 0;
     uint32_t z, w, rcp, u0;
     int32_t v0;
 
     if (n - 1 > t->mlim || !t->vsafe) {
-        span_general(r, t, zb, p, n, ze, ue, ve, l);
+        span_general(r, t, zb, p, n, zs, ue, ve, l);
         return;
     }
     /* the knot: exact u, v and their x-derivatives at the first pixel */
-    z = (uint32_t)(ze >> 16);
-    if (z > R_ZMAX_Q15) /* also negative values */
-        z = ze < 0 ? 0 : R_ZMAX_Q15;
+    z = r_z_clamp(zs);
     w = R_W_ONE - (uint32_t)(((uint64_t)z * t->zc) >> 33);
     rcp = r_rcp_q23(w);
     {
@@ -389,7 +383,7 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
             int64_t sv = (r_wmul(t->vx_q28, rcp) >> t->shv) - (r_wmul(vq, a) >> 32);
             int64_t sau = r_wmul(su, a) >> 32, sav = r_wmul(sv, a) >> 32;
             if (n - 1 > t->mfast && !taylor_ok(su, sv, a, n - 1)) {
-                span_general(r, t, zb, p, n, ze, ue, ve, l);
+                span_general(r, t, zb, p, n, zs, ue, ve, l);
                 return;
             }
             du = (int32_t)(su - sau);
@@ -461,8 +455,8 @@ R_ALWAYS_INLINE void flat_rows(const mbc_render *r, const r_tctx *t, r_edge *le,
         if (x1 > wmax)
             x1 = wmax;
         if (x0 <= x1) {
-            uint32_t z = (uint32_t)(r_plane(t->z, t->zx, t->zy, x0 - t->c0, row - t->r0) >> 16);
-            int32_t l = (int32_t)(r_plane(t->l, t->lx, t->ly, x0 - t->c0, row - t->r0) >> 16);
+            uint32_t z = r_z_at(t, x0 - t->c0, row - t->r0);
+            int32_t l = r_l_at(t, x0 - t->c0, row - t->r0);
             for (i = x0; i <= x1; i++) {
                 uint32_t zz = z >> 15;
                 if (!depth || zz < zrow[i]) {

@@ -117,17 +117,19 @@ typedef struct r_edge {
 
 /* A triangle being rasterised (raster_setup.c -> raster_span.c). Attribute
  * planes A(col, row) = A + dAx (col - c0) + dAy (row - r0) at pixel
- * centres, (c0, r0) the pixel of the top corner, with 16 extra fractional
- * bits (_e16): z_q15, U_q28 = u w, V_q28 = v w, l_q16. */
+ * centres, (c0, r0) the pixel of the top corner: U_q28 = u w and V_q28 =
+ * v w with 16 extra fractional bits (_e16, 64-bit: the perspective divide
+ * needs them); depth z_q15 and light l_q16 in 32 bits (values and rounded
+ * gradients; evaluated modulo 2^32, see r_z_at, r_l_at). */
 typedef struct r_tctx {
     int32_t c0, r0;
-    int64_t z, zx, zy;
+    uint32_t z_q15;
+    int32_t dz_q15, zy_q15;             /* per pixel along a row, a column */
     int64_t u, ux, uy;
     int64_t v, vx, vy;
-    int64_t l, lx, ly;
+    int32_t l_q16, dl_q16, ly_q16;
     int64_t wx;                         /* d(w / 2^30)/dx, Q32 per pixel (|wx| <= 2^31) */
     int64_t ux_q28, vx_q28;             /* ux, vx without the extra bits */
-    int32_t dz_q15, dl_q16;             /* per pixel along a row, rounded */
     int32_t mlim;                       /* segments of up to mlim + 1 pixels keep
                                            |k w_x / w| <= 1/16 anywhere in the triangle */
     int32_t vsafe;                      /* 1: v cannot leave the texture (no checks) */
@@ -148,6 +150,24 @@ typedef struct r_tctx {
 /* Rows [ra, rb] of a triangle between two edges (raster_span.c). */
 typedef void (*r_rows_fn)(const struct mbc_render *r, const r_tctx *t, r_edge *left,
                           r_edge *right, int32_t ra, int32_t rb);
+
+/* Depth at pixel offsets (dx, dy) from the reference pixel, modulo 2^32
+ * (exact wherever the true value is in range), and the same clamped to
+ * [0, R_ZMAX_Q15] (values a rounding below 0 wrap to the top). */
+static inline uint32_t r_z_at(const r_tctx *t, int32_t dx, int32_t dy)
+{
+    return t->z_q15 + (uint32_t)t->dz_q15 * (uint32_t)dx + (uint32_t)t->zy_q15 * (uint32_t)dy;
+}
+static inline uint32_t r_z_clamp(uint32_t z)
+{
+    return z <= R_ZMAX_Q15 ? z : z >= 0xC0000000u ? 0u : R_ZMAX_Q15;
+}
+/* Light (Q16) at pixel offsets (dx, dy), modulo 2^32. */
+static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
+{
+    return (int32_t)((uint32_t)t->l_q16 + (uint32_t)t->dl_q16 * (uint32_t)dx +
+                     (uint32_t)t->ly_q16 * (uint32_t)dy);
+}
 
 /* Products that only a degenerate sliver (saturated gradients) could
  * overflow wrap instead: garbage inside such a sliver, never undefined
