@@ -30,6 +30,13 @@
 #define R_ALWAYS_INLINE static inline
 #endif
 
+/* x clamped to 0..255: one USAT where the core has it (ARMv7E-M, v6+) */
+#if defined(__ARM_FEATURE_SAT) && defined(__GNUC__)
+#define r_clamp255(x) ((uint32_t)__builtin_arm_usat((x), 8))
+#else
+R_ALWAYS_INLINE uint32_t r_clamp255(int32_t x) { return (uint32_t)(x < 0 ? 0 : x > 255 ? 255 : x); }
+#endif
+
 #define P565 MBC_PIX_RGB565
 #define P888 MBC_PIX_RGB888
 #define VMARGIN 32 /* Q20 LSB: knots of v stay this far inside the texture */
@@ -100,8 +107,7 @@ R_ALWAYS_INLINE uint32_t bilinear(const uint8_t *tex, int tf, unsigned lw, uint3
 
 R_ALWAYS_INLINE uint32_t modulate(uint32_t c, int32_t l_q16)
 {
-    int32_t li = l_q16 >> 16;
-    uint32_t m = (uint32_t)(li < 0 ? 0 : li > 255 ? 255 : li) + 1u;
+    uint32_t m = r_clamp255(l_q16 >> 16) + 1u;
     return ((((c >> 16) & 255u) * m >> 8) << 16) | ((((c >> 8) & 255u) * m >> 8) << 8) |
            ((c & 255u) * m >> 8);
 }
@@ -111,8 +117,7 @@ R_ALWAYS_INLINE uint32_t modulate(uint32_t c, int32_t l_q16)
  * multiply (red moved to bits 16..20: the products stay below 2^13, apart). */
 R_ALWAYS_INLINE uint16_t modulate565(uint32_t c, int32_t l_q16)
 {
-    int32_t li = l_q16 >> 16;
-    uint32_t m = (uint32_t)(li < 0 ? 0 : li > 255 ? 255 : li) + 1u;
+    uint32_t m = r_clamp255(l_q16 >> 16) + 1u;
     uint32_t rb = (((c & 0xF800u) << 5) | (c & 0x1Fu)) * m + 0x00800080u;
     uint32_t g = ((c >> 5) & 0x3Fu) * m + 128u;
     return (uint16_t)(((rb >> 24) << 11) | ((g >> 8) << 5) | ((rb >> 8) & 0x1Fu));
