@@ -28,6 +28,10 @@ endif
 # The firmware renders RGB565 textures to RGB565 bands with nearest sampling:
 # the other rasteriser variants are compiled out (docs/rendering.md).
 FW_RENDER_MODES := -DMBC_RENDER_NO_TEX888 -DMBC_RENDER_NO_OUT888 -DMBC_RENDER_NO_BILINEAR -DMBC_RENDER_NO_UNLIT -DMBC_RENDER_NO_TEST_MODES
+# The pixel loops (raster_span.c) at -O2: its register allocation spills
+# less in the span and pixel loops (-1.5 % instructions a frame, +0.8 KB);
+# -O2 elsewhere costs flash for nothing (raster_setup.c: +5.6 KB, slower).
+FW_OPT_raster_span ?= -O2
 FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) \
                -fno-unwind-tables -fno-asynchronous-unwind-tables $(WARN) -Iinclude -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN)
 FW_LDFLAGS   = -nostartfiles -T $(FW_DIR)/mps2.ld -Wl,--gc-sections \
@@ -40,7 +44,7 @@ firmware: $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf
 define FW_TARGET
 $(BUILD)/fw-$(1)/core/%.o: src/%.c $(wildcard include/mbc/*.h src/*.h)
 	@mkdir -p $$(@D)
-	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) -c -o $$@ $$<
+	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) $$(FW_OPT_$$*) -c -o $$@ $$<
 $(BUILD)/fw-$(1)/port/%.o: $(FW_DIR)/%.c $(wildcard $(FW_DIR)/*.h) $(MODELS_OUT)/generic_head_model.c $(FW_STREAM_C)
 	@mkdir -p $$(@D)
 	$(ARM_CC) -mcpu=$(2) $(FW_CFLAGS) -c -o $$@ $$<
