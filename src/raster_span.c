@@ -262,6 +262,18 @@ R_ALWAYS_INLINE void pixels_fast(const uint8_t *tex, unsigned lw, uint32_t wm, i
 
 /* ---- Knots and segments -------------------------------------------------------- */
 
+/* The low 32 bits of p >> sh, 21 <= sh <= 31 (a texel coordinate: below
+ * 2^32 for any triangle whose texture coordinates are in range): three
+ * 32-bit instructions where a 64-bit shift takes six. */
+R_ALWAYS_INLINE uint32_t r_shr_lo(int64_t p, unsigned sh)
+{
+#if MBC_DIV64_USE_SOFT
+    return ((uint32_t)p >> sh) | ((uint32_t)((uint64_t)p >> 32) << (32u - sh));
+#else
+    return (uint32_t)((uint64_t)p >> sh);
+#endif
+}
+
 typedef struct knot {
     uint32_t rcp;     /* floor(2^53 / w) */
     uint32_t u;       /* texel Q20 (s repeat: mod 2^32 = mod the width) */
@@ -378,8 +390,8 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
     w = R_W_ONE - (uint32_t)(((uint64_t)z * t->zc) >> 33);
     rcp = r_rcp_q23(w);
     {
-        int64_t uq = r_wmul(ue >> 16, rcp) >> t->shu;
-        int64_t vq = r_wmul(ve >> 16, rcp) >> t->shv;
+        int64_t uq = r_shr_lo(r_wmul(ue >> 16, rcp), t->shu);
+        int64_t vq = r_shr_lo(r_wmul(ve >> 16, rcp), t->shv);
         u0 = (uint32_t)uq;
         v0 = (int32_t)vq;
         if (n > 1) {
