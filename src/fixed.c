@@ -23,23 +23,23 @@ int32_t mbc_div_qn(int32_t a, int32_t b, unsigned n)
     return q > (uint64_t)INT32_MAX ? INT32_MAX : (int32_t)q;
 }
 
+/* floor(sqrt(n)): Newton's iteration from above, which decreases to the
+ * floor and stops there (Heron; exact in integers). The start 2^ceil(b/2)
+ * for a b-bit n is within a factor 1.42 of the root: about four steps of
+ * one 32-bit division, where the bit-by-bit loop took sixteen. */
 uint32_t mbc_isqrt32(uint32_t n)
 {
-    uint32_t res = 0, bit;
+    uint32_t x, y;
 
-    if (n == 0)
-        return 0;
-    bit = 1u << ((31 - mbc_clz32(n)) & ~1);   /* the highest power of 4 <= n */
-    while (bit != 0) {
-        if (n >= res + bit) {
-            n -= res + bit;
-            res = (res >> 1) + bit;
-        } else {
-            res >>= 1;
-        }
-        bit >>= 2;
+    if (n < 2)
+        return n;
+    x = 1u << ((33 - mbc_clz32(n)) >> 1);     /* 2^ceil(b/2) > sqrt(n), <= 2^16 */
+    for (;;) {
+        y = (x + n / x) >> 1;                 /* x + n/x < 2^17 */
+        if (y >= x)
+            return x;
+        x = y;
     }
-    return res;
 }
 
 uint32_t mbc_isqrt64(uint64_t n)
