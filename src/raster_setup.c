@@ -150,32 +150,31 @@ typedef struct r_geo {
     int64_t area2;   /* > 0 (signs folded into the differences) */
     int big;         /* area2 >= 2^11: gradients from the reciprocal, no clamp */
     int sat;         /* a gradient saturated (a triangle thinner than 1/32 pixel) */
-    uint32_t rcp;    /* 1 / area2 ~ rcp 2^-(24 + e) (area_rcp) */
+    int32_t rcp;     /* 2^24 / area2 ~ rcp 2^-e (area_rcp) */
     int e;
 } r_geo;
 
 /* One reciprocal for all gradients of a triangle (one division instead of
  * eight; they cost 50-60 instructions each on a 32-bit core): area2 ~
  * m 2^(e - 32) with m its top 32 bits (top bit set), rcp = floor((2^63 - 1)
- * / m) / 2^7, 25 bits, so that 1 / area2 ~ rcp 2^-(24 + e) within a
- * relative 2^-24: far finer than the planes need (a 2^-24 slope error is
- * 0.001 texel over 16 pixels), and the same integers on every target. */
+ * / m) / 2^8, 24 bits, so that 1 / area2 ~ rcp 2^-(23 + e) within a
+ * relative 2^-23: far finer than the planes need (a 2^-23 slope error is
+ * 0.002 texel over 16 pixels), and the same integers on every target. */
 static inline void area_rcp(r_geo *g)
 {
     const uint64_t a = (uint64_t)g->area2;
     const int e = 64 - mbc_clz64(a);
     const uint32_t m = e > 32 ? (uint32_t)(a >> (e - 32)) : (uint32_t)(a << (32 - e));
-    g->rcp = (uint32_t)(mbc_udiv64_32(((uint64_t)1 << 63) - 1u, m) >> 7);
-    g->e = e;
+    g->rcp = (int32_t)(mbc_udiv64_32(((uint64_t)1 << 63) - 1u, m) >> 8);
+    g->e = e - 1;
 }
 
-/* n 2^24 / area2 = n rcp / 2^e, truncated toward zero, for |n| < 2^39 and
- * area2 >= 2^11 (|result| <= 2^52 (1 + 2^-24)); |n| rcp < 2^64. */
+/* n 2^24 / area2 = n rcp / 2^(e - 1), rounded down, for |n| < 2^39 and
+ * area2 >= 2^11 (|result| <= 2^52 (1 + 2^-23)); |n rcp| < 2^63: one
+ * signed multiply and shift. */
 R_ALWAYS_INLINE int64_t grad_rcp(const r_geo *g, int64_t n)
 {
-    const uint64_t an = n < 0 ? 0u - (uint64_t)n : (uint64_t)n;
-    const uint64_t q = (an * g->rcp) >> g->e;
-    return n < 0 ? -(int64_t)q : (int64_t)q;
+    return (n * g->rcp) >> g->e;
 }
 
 /* Gradients of the plane through the attribute values of the sorted
