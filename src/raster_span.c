@@ -62,8 +62,9 @@ R_ALWAYS_INLINE uint32_t texel888(const uint8_t *tex, int tf, uint32_t i)
  * G 21..42, R 43..63: 31 * 65536 < 2^21, 63 * 65536 < 2^22), RGB888 texels
  * as R|B in 64 bits and G alone. Returns 0x00RRGGBB, or with out565 the
  * RGB565 value (5/6-bit blend, rounded). */
-#define SPREAD565(c) (((uint64_t)((c) & 0xF800u) << 32) | ((uint64_t)((c) & 0x07E0u) << 16) | \
-                      (uint64_t)((c) & 0x001Fu))
+/* (r << 32 | g << 16 | b) of a 16-bit texel: c copied to bits 0, 16 and 32
+ * by one multiply (no carries: c < 2^16), then masked */
+#define SPREAD565(c) (((uint64_t)(c) * UINT64_C(0x100010001)) & UINT64_C(0x0000F80007E0001F))
 R_ALWAYS_INLINE uint32_t bilinear(const uint8_t *tex, int tf, unsigned lw, uint32_t wm,
                                   int32_t hmax, uint32_t u, int32_t v, int out565)
 {
