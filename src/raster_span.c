@@ -43,6 +43,54 @@ R_ALWAYS_INLINE uint32_t r_clamp255(int32_t x) { return (uint32_t)(x < 0 ? 0 : x
 
 typedef char r_seg_check_[(R_SEG >= 1 && R_SEG <= 16) ? 1 : -1];
 
+/* Specialised row fillers, one per mode. A firmware drops the ones it does
+ * not use (each is ~1-3 KB of Thumb-2) with -DMBC_RENDER_NO_TEX565,
+ * _NO_TEX888, _NO_OUT565, _NO_OUT888, _NO_BILINEAR, _NO_LIGHT, _NO_UNLIT or
+ * _NO_TEST_MODES; mbc_render_begin() then answers MBC_EUNSUPPORTED for
+ * those modes. */
+#if defined(MBC_RENDER_NO_TEX565)
+#define EN_T5 0
+#else
+#define EN_T5 1
+#endif
+#if defined(MBC_RENDER_NO_TEX888)
+#define EN_T8 0
+#else
+#define EN_T8 1
+#endif
+#if defined(MBC_RENDER_NO_OUT565)
+#define EN_O5 0
+#else
+#define EN_O5 1
+#endif
+#if defined(MBC_RENDER_NO_OUT888)
+#define EN_O8 0
+#else
+#define EN_O8 1
+#endif
+#if defined(MBC_RENDER_NO_BILINEAR)
+#define EN_BI 0
+#else
+#define EN_BI 1
+#endif
+#if defined(MBC_RENDER_NO_LIGHT)
+#define EN_LI 0
+#else
+#define EN_LI 1
+#endif
+#if defined(MBC_RENDER_NO_UNLIT)
+#define EN_UL 0
+#else
+#define EN_UL 1
+#endif
+/* MBC_RENDER_NO_TEST_MODES: no MBC_RENDER_COUNT and no MBC_RENDER_NO_DEPTH
+ * (test and overlay modes; the decoder uses neither) */
+#if defined(MBC_RENDER_NO_TEST_MODES)
+#define EN_TM 0
+#else
+#define EN_TM 1
+#endif
+
 /* ---- Texels ------------------------------------------------------------------ */
 
 /* Texel i as 0x00RRGGBB. */
@@ -340,10 +388,13 @@ R_ALWAYS_INLINE int segment(const mbc_render *r, const r_tctx *t, const knot *k,
 static void span_general(const mbc_render *r, const r_tctx *t, uint16_t *zb, uint8_t *p,
                          int32_t n, uint32_t z, int64_t ue, int64_t ve, int32_t l)
 {
-    const int tf = r->tex.format, of = r->format, lit = r->lit;
-    const int bil = (r->params.flags & MBC_RENDER_BILINEAR) != 0;
-    const int depth = (r->params.flags & MBC_RENDER_NO_DEPTH) == 0;
-    const unsigned bpp = r->bpp;
+    /* the modes a build keeps (the others fold away) */
+    const int tf = !EN_T8 ? P565 : !EN_T5 ? P888 : r->tex.format;
+    const int of = !EN_O8 ? P565 : !EN_O5 ? P888 : r->format;
+    const int lit = !EN_UL ? 1 : !EN_LI ? 0 : r->lit;
+    const int bil = EN_BI && (r->params.flags & MBC_RENDER_BILINEAR) != 0;
+    const int depth = !EN_TM || (r->params.flags & MBC_RENDER_NO_DEPTH) == 0;
+    const unsigned bpp = of == P565 ? 2u : 3u;
 
     while (n > 0) {
         int32_t m = n - 1 > R_SEG ? R_SEG : n - 1, du = 0, ddu = 0, dv = 0, ddv = 0;
@@ -524,54 +575,6 @@ static void count_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge 
     }
 }
 
-#endif
-
-/* Specialised row fillers, one per mode. A firmware drops the ones it does
- * not use (each is ~1-3 KB of Thumb-2) with -DMBC_RENDER_NO_TEX565,
- * _NO_TEX888, _NO_OUT565, _NO_OUT888, _NO_BILINEAR, _NO_LIGHT, _NO_UNLIT or
- * _NO_TEST_MODES; mbc_render_begin() then answers MBC_EUNSUPPORTED for
- * those modes. */
-#if defined(MBC_RENDER_NO_TEX565)
-#define EN_T5 0
-#else
-#define EN_T5 1
-#endif
-#if defined(MBC_RENDER_NO_TEX888)
-#define EN_T8 0
-#else
-#define EN_T8 1
-#endif
-#if defined(MBC_RENDER_NO_OUT565)
-#define EN_O5 0
-#else
-#define EN_O5 1
-#endif
-#if defined(MBC_RENDER_NO_OUT888)
-#define EN_O8 0
-#else
-#define EN_O8 1
-#endif
-#if defined(MBC_RENDER_NO_BILINEAR)
-#define EN_BI 0
-#else
-#define EN_BI 1
-#endif
-#if defined(MBC_RENDER_NO_LIGHT)
-#define EN_LI 0
-#else
-#define EN_LI 1
-#endif
-#if defined(MBC_RENDER_NO_UNLIT)
-#define EN_UL 0
-#else
-#define EN_UL 1
-#endif
-/* MBC_RENDER_NO_TEST_MODES: no MBC_RENDER_COUNT and no MBC_RENDER_NO_DEPTH
- * (test and overlay modes; the decoder uses neither) */
-#if defined(MBC_RENDER_NO_TEST_MODES)
-#define EN_TM 0
-#else
-#define EN_TM 1
 #endif
 
 #define TEX_VARIANT(name, tf, of, bil, lit)                                                  \
