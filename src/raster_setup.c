@@ -31,6 +31,14 @@
 #else
 #define R_ALWAYS_INLINE static inline
 #endif
+/* Built for size (-Os, the firmware), the three edge set-ups and the four
+ * planes' gradients share one copy each (-2.2 KB of Thumb-2 for +1.4 %
+ * instructions a frame); built for speed they are inlined. */
+#if defined(__OPTIMIZE_SIZE__)
+#define R_SIZE_INLINE static
+#else
+#define R_SIZE_INLINE R_ALWAYS_INLINE
+#endif
 
 /* |gradient| limit, e16 per pixel: 2^36 attribute units a pixel, 32 times
  * any attribute's whole range; only triangles thinner than 1/32 pixel
@@ -48,7 +56,7 @@ static inline int64_t floordiv64(int64_t a, int64_t b)
 
 /* Edge from (xa, ya) to (xb, yb), ya < yb (Q8), positioned at pixel row
  * `row`, whose centre lies in (ya, yb]. Slope and start are rounded down. */
-R_ALWAYS_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
+R_SIZE_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
 {
     int64_t dx = xb - xa, dy = yb - ya, f = (int64_t)row * R_ONE + R_HALF - ya;
     uint64_t adx = (uint64_t)(dx < 0 ? -dx : dx), udy = (uint64_t)dy;
@@ -179,7 +187,7 @@ R_ALWAYS_INLINE int64_t grad_rcp(const r_geo *g, int64_t n)
 
 /* Gradients of the plane through the attribute values of the sorted
  * corners, per pixel, e16. */
-R_ALWAYS_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *gx,
+R_SIZE_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *gx,
                                int64_t *gy)
 {
     /* corner values lie in [0, 2^31): differences fit 32 bits, products of
