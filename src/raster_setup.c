@@ -21,9 +21,11 @@
  * the same values; only edges steeper than 64 pixels a row, a few rows
  * tall, are positioned at the row exactly instead).
  *
- * Attributes (z, U = u w, V = v w, light) are planes over pixel centres with
- * 16 extra fractional bits (_e16); row values are exact integer functions of
- * the row, so nothing depends on the band a triangle is drawn in. */
+ * Attributes are planes over pixel centres: U = u w and V = v w with 16 extra
+ * fractional bits (_e16), depth and light in 32 bits in their own formats;
+ * gradients come from one reciprocal of the area. Row values are exact
+ * integer functions of the triangle and the row, so nothing depends on the
+ * band a triangle is drawn in. */
 #include "render_internal.h"
 
 #if defined(__GNUC__)

@@ -11,6 +11,7 @@
  *   u, v (loop)  texel coordinates in the span loops: texels Q12.20 (R_TEXF)
  *   l_q16        intensity 0..255 with 16 fractional bits
  *   *_e16        plane values and gradients with 16 extra fractional bits
+ *                (the U, V planes; depth and light planes are 32-bit)
  *   edges        x_edge - 0.5 pixel in Q16.48 (raster_setup.c) */
 #ifndef MBC_RENDER_INTERNAL_H
 #define MBC_RENDER_INTERNAL_H
