@@ -329,8 +329,8 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
         c.vx_q28 = c.vx >> 16;
         /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
         c.wx = -(((pzx >> 14) * (int64_t)(r->zc >> 8)) >> 25);
-        if (c.wx > ((int64_t)1 << 31)) c.wx = (int64_t)1 << 31;
-        if (c.wx < -((int64_t)1 << 31)) c.wx = -((int64_t)1 << 31);
+        if (c.wx > INT32_MAX) c.wx = INT32_MAX;
+        if (c.wx < -INT32_MAX) c.wx = -INT32_MAX;
         /* longest segment with |a k| <= 1/16 for a = w_x / w anywhere in the
          * triangle (w is smallest at a corner) */
         {
@@ -365,6 +365,11 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
                              (((int64_t)hi * amax) >> 32);
                 if (sv > smax) smax = sv;
             }
+            /* the span knots compute in 32-bit factors: gradients and texel
+             * derivatives that do not fit take the general path */
+            if ((((uint64_t)c.ux_q28 + ((uint64_t)1 << 31)) | ((uint64_t)c.vx_q28 + ((uint64_t)1 << 31)) |
+                 ((uint64_t)smax << 2)) >> 32)
+                c.vsafe = 0; /* |U_x| or |V_x| >= 2^31, or smax >= 2^30 */
             /* no span is longer than the triangle is wide (a span of n pixels
              * has n - 1 <= (x_max - x_min) / 256) */
             {

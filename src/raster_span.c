@@ -323,6 +323,23 @@ R_ALWAYS_INLINE uint32_t r_shr_lo(int64_t p, unsigned sh)
 #endif
 }
 
+/* The fast path's knot in factors of type r_kf: 32 bits on 32-bit cores
+ * (32x32->64 multiplies), 64 elsewhere (where they cost nothing more); the
+ * same values on both, because on that path (vsafe, n - 1 <= mlim) every
+ * factor fits 32 bits: U, V < 2^30 inside the triangle, u < 2^31 texels
+ * Q20, |w_x|, |U_x|, |V_x| < 2^31 and texel derivatives below 2^30 (the
+ * set-up sends triangles beyond that to the general path), |a| <= 2^28
+ * (mlim >= 1). */
+#if MBC_DIV64_USE_SOFT
+typedef int32_t r_kf;
+#define R_KF_U(u) ((r_kf)(int32_t)(u))
+R_ALWAYS_INLINE r_kf r_shr_kf(int64_t p, unsigned sh) { return (r_kf)r_shr_lo(p, sh); }
+#else
+typedef int64_t r_kf;
+#define R_KF_U(u) ((r_kf)(u))
+R_ALWAYS_INLINE r_kf r_shr_kf(int64_t p, unsigned sh) { return p >> sh; }
+#endif
+
 typedef struct knot {
     uint32_t rcp;     /* floor(2^53 / w) */
     uint32_t u;       /* texel Q20 (s repeat: mod 2^32 = mod the width) */
@@ -442,15 +459,19 @@ R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row,
     w = R_W_ONE - (uint32_t)(((uint64_t)z * t->zc) >> 33);
     rcp = r_rcp_q23(w);
     {
-        int64_t uq = r_shr_lo(r_wmul(ue >> 16, rcp), t->shu);
-        int64_t vq = r_shr_lo(r_wmul(ve >> 16, rcp), t->shv);
-        u0 = (uint32_t)uq;
+        /* knot factors of type r_kf: 32 bits on 32-bit cores */
+        const uint32_t uq = r_shr_lo((int64_t)(r_kf)(ue >> 16) * rcp, t->shu);
+        const uint32_t vq = r_shr_lo((int64_t)(r_kf)(ve >> 16) * rcp, t->shv);
+        u0 = uq;
         v0 = (int32_t)vq;
         if (n > 1) {
-            int64_t a = (t->wx * rcp) >> 23; /* w_x / w, Q32 per pixel */
-            int64_t su = (r_wmul(t->ux_q28, rcp) >> t->shu) - (r_wmul(uq, a) >> 32);
-            int64_t sv = (r_wmul(t->vx_q28, rcp) >> t->shv) - (r_wmul(vq, a) >> 32);
-            int64_t sau = r_wmul(su, a) >> 32, sav = r_wmul(sv, a) >> 32;
+            const r_kf a = (r_kf)(((int64_t)(r_kf)t->wx * rcp) >> 23); /* w_x / w, Q32 */
+            const r_kf su = r_shr_kf((int64_t)(r_kf)t->ux_q28 * rcp, t->shu) -
+                            (r_kf)(((int64_t)R_KF_U(uq) * a) >> 32);
+            const r_kf sv = r_shr_kf((int64_t)(r_kf)t->vx_q28 * rcp, t->shv) -
+                            (r_kf)(((int64_t)R_KF_U(vq) * a) >> 32);
+            const r_kf sau = (r_kf)(((int64_t)su * a) >> 32);
+            const r_kf sav = (r_kf)(((int64_t)sv * a) >> 32);
             if (n - 1 > t->mfast && !taylor_ok(su, sv, a, n - 1)) {
                 span_general(r, t, zb, p, n, zs, ue, ve, l);
                 return;
