@@ -572,6 +572,61 @@ static void test_depth_cull_light_clear(void **state)
     tr_close(&c);
 }
 
+/* Lit RGB565 texels into RGB565 output are modulated in RGB565 itself
+ * (raster_span.c, modulate565): every channel round(c (I + 1) / 256), which
+ * is within 0.71 of a level of OpenGL's c I / 255 (0.6 for the 5-bit
+ * channels), for every intensity and channel extremes. */
+static void test_lit_565_modulation(void **state)
+{
+    static const uint16_t colours[] = {0xFFFF, 0xF800, 0x07E0, 0x001F, 0x8410, 0x1234, 0x0821, 0x7BEF};
+    static const uint16_t q[6] = {0, 1, 2, 0, 2, 3};
+    static const uint16_t uv[8] = {16384, 16384, 49152, 16384, 49152, 49152, 16384, 49152};
+    mbc_render_camera cam = tr_camera(40, 30, 1.0, 100.0, 60.0);
+    tr_ctx c;
+    mbc_render_params p;
+    mbc_render_mesh m;
+    mbc_texture tex;
+    int32_t pos[12];
+    uint16_t texels[4];
+    uint8_t inten[4];
+    unsigned k, i, ch;
+    (void)state;
+
+    assert_int_equal(tr_open(&c, 40, 30, 30, MBC_PIX_RGB565, 8, 8), MBC_OK);
+    assert_int_equal(mbc_render_set_camera(c.r, &cam), MBC_OK);
+    quad_mesh(pos, -3, -2, 3, 2, 3);
+    memset(&m, 0, sizeof(m));
+    m.vertex_count = 4;
+    m.triangle_count = 2;
+    m.pos_q16 = pos;
+    m.tris = q;
+    m.uv = uv;
+    m.intensity = inten;
+    memset(&p, 0, sizeof(p));
+    p.flags = MBC_RENDER_LIGHT;
+    p.texture = &tex;
+    for (k = 0; k < sizeof colours / sizeof colours[0]; k++) {
+        for (i = 0; i < 4; i++)
+            texels[i] = colours[k];
+        assert_int_equal(mbc_texture_init(&tex, texels, 2, 2, MBC_PIX_RGB565), MBC_OK);
+        for (i = 0; i < 256; i++) {
+            uint16_t now;
+            memset(inten, (int)i, sizeof inten);
+            assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
+            assert_int_equal(mbc_render_add_mesh(c.r, &m), MBC_OK);
+            assert_int_equal(mbc_render_frame(c.r), MBC_OK);
+            now = ((const uint16_t *)(const void *)(c.frame + 15 * c.stride))[20];
+            for (ch = 0; ch < 3; ch++) {
+                const unsigned shift = ch == 0 ? 11u : ch == 1 ? 5u : 0u, max = ch == 1 ? 63u : 31u;
+                const unsigned cin = (colours[k] >> shift) & max, cout = (now >> shift) & max;
+                assert_int_equal(cout, (cin * (i + 1) + 128) >> 8);
+                assert_true(fabs((double)cout - cin * i / 255.0) <= 0.71);
+            }
+        }
+    }
+    tr_close(&c);
+}
+
 /* Clear colours in both formats and a stride wider than the row. */
 static void test_clear_and_stride(void **state)
 {
@@ -695,6 +750,7 @@ int main(void)
         cmocka_unit_test(test_states_and_errors),
         cmocka_unit_test(test_clear_and_stride),
         cmocka_unit_test(test_depth_cull_light_clear),
+        cmocka_unit_test(test_lit_565_modulation),
         cmocka_unit_test(test_bands_equal_whole_frame),
         cmocka_unit_test(test_double_buffered_bands),
         cmocka_unit_test(test_golden_frames),
