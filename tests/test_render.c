@@ -454,19 +454,27 @@ static void quad_mesh(int32_t *pos, double x0, double y0, double x1, double y1, 
     pos[9] = tr_q16(x0); pos[10] = tr_q16(y1); pos[11] = tr_q16(z);
 }
 
+/* The mesh of one quad of quad_mesh(): 4 corners, 2 triangles, nothing else. */
+static mbc_render_mesh quad_desc(const int32_t *pos)
+{
+    static const uint16_t q[6] = {0, 1, 2, 0, 2, 3}; /* CCW as seen (x right, y up) */
+    mbc_render_mesh m;
+    memset(&m, 0, sizeof(m));
+    m.vertex_count = 4;
+    m.triangle_count = 2;
+    m.pos_q16 = pos;
+    m.tris = q;
+    return m;
+}
+
 static void draw_quads(tr_ctx *c, const mbc_render_params *p, const int32_t *pos, int nquads,
                        const uint8_t *intensity)
 {
-    static const uint16_t q[6] = {0, 1, 2, 0, 2, 3}; /* CCW as seen (x right, y up) */
     mbc_render_mesh m;
     int i;
     assert_int_equal(mbc_render_begin(c->r, p), MBC_OK);
     for (i = 0; i < nquads; i++) {
-        memset(&m, 0, sizeof(m));
-        m.vertex_count = 4;
-        m.triangle_count = 2;
-        m.pos_q16 = pos + 12 * i;
-        m.tris = q;
+        m = quad_desc(pos + 12 * i);
         m.intensity = intensity ? intensity + 4 * i : NULL;
         assert_int_equal(mbc_render_add_mesh(c->r, &m), MBC_OK);
     }
@@ -540,7 +548,6 @@ static void test_depth_cull_light_clear(void **state)
     assert_int_equal(tr_px(&c, 20, 15), 0xC86432);
     /* lighting from normals: facing the light head-on gives ambient + diffuse */
     {
-        static const uint16_t q[6] = {0, 1, 2, 0, 2, 3};
         int16_t nrm[12] = {0, 0, -16384, 0, 0, -16384, 0, 0, -16384, 0, 0, -16384};
         mbc_render_mesh m;
         p.flags = 0;
@@ -548,12 +555,8 @@ static void test_depth_cull_light_clear(void **state)
         p.ambient = 27;
         p.diffuse = 100;
         quad_mesh(pos, -3, -2, 3, 2, 3);
-        memset(&m, 0, sizeof(m));
-        m.vertex_count = 4;
-        m.triangle_count = 2;
-        m.pos_q16 = pos;
+        m = quad_desc(pos);
         m.normal_q14 = nrm;
-        m.tris = q;
         assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
         assert_int_equal(mbc_render_add_mesh(c.r, &m), MBC_OK);
         assert_int_equal(mbc_render_frame(c.r), MBC_OK);
@@ -579,7 +582,6 @@ static void test_depth_cull_light_clear(void **state)
 static void test_lit_565_modulation(void **state)
 {
     static const uint16_t colours[] = {0xFFFF, 0xF800, 0x07E0, 0x001F, 0x8410, 0x1234, 0x0821, 0x7BEF};
-    static const uint16_t q[6] = {0, 1, 2, 0, 2, 3};
     static const uint16_t uv[8] = {16384, 16384, 49152, 16384, 49152, 49152, 16384, 49152};
     mbc_render_camera cam = tr_camera(40, 30, 1.0, 100.0, 60.0);
     tr_ctx c;
@@ -595,11 +597,7 @@ static void test_lit_565_modulation(void **state)
     assert_int_equal(tr_open(&c, 40, 30, 30, MBC_PIX_RGB565, 8, 8), MBC_OK);
     assert_int_equal(mbc_render_set_camera(c.r, &cam), MBC_OK);
     quad_mesh(pos, -3, -2, 3, 2, 3);
-    memset(&m, 0, sizeof(m));
-    m.vertex_count = 4;
-    m.triangle_count = 2;
-    m.pos_q16 = pos;
-    m.tris = q;
+    m = quad_desc(pos);
     m.uv = uv;
     m.intensity = inten;
     memset(&p, 0, sizeof(p));
