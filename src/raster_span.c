@@ -348,17 +348,17 @@ typedef struct knot {
 } knot;
 
 /* Exact u, v at a pixel from the depth (clamped) and the U, V planes there (e16). */
-R_ALWAYS_INLINE void knot_at(const mbc_render *r, uint32_t z, int64_t ue, int64_t ve, knot *k)
+R_ALWAYS_INLINE void knot_at(const r_tctx *t, uint32_t z, int64_t ue, int64_t ve, knot *k)
 {
-    const int32_t vmax = ((int32_t)r->tex.height << R_TEXF) - 1 - VMARGIN;
+    const int32_t vmax = ((t->hmax + 1) << R_TEXF) - 1 - VMARGIN;
     uint32_t w;
     int64_t vq;
 
-    w = R_W_ONE - (uint32_t)(((uint64_t)z * r->zc) >> 33);
+    w = R_W_ONE - (uint32_t)(((uint64_t)z * t->zc) >> 33);
     k->rcp = r_rcp_q23(w);
-    k->u64 = r_wmul(ue >> 16, k->rcp) >> (31 - r->tex.log2_width);
+    k->u64 = r_wmul(ue >> 16, k->rcp) >> t->shu;
     k->u = (uint32_t)k->u64;
-    vq = r_wmul(ve >> 16, k->rcp) >> (31 - r->tex.log2_height);
+    vq = r_wmul(ve >> 16, k->rcp) >> t->shv;
     k->v = (int32_t)(vq < VMARGIN ? VMARGIN : vq > vmax ? vmax : vq);
 }
 
@@ -375,17 +375,17 @@ R_ALWAYS_INLINE int taylor_ok(int64_t su, int64_t sv, int64_t a, int32_t m)
 /* Taylor steps of a segment of m + 1 pixels from knot k: u += du, du += ddu.
  * Returns 0 (nothing set) when the segment is too long for the error bound
  * or v would leave the texture at its end. */
-R_ALWAYS_INLINE int segment(const mbc_render *r, const r_tctx *t, const knot *k, int32_t m,
+R_ALWAYS_INLINE int segment(const r_tctx *t, const knot *k, int32_t m,
                             int32_t *du, int32_t *ddu, int32_t *dv, int32_t *ddv)
 {
-    const int32_t vmax = ((int32_t)r->tex.height << R_TEXF) - 1 - VMARGIN;
+    const int32_t vmax = ((t->hmax + 1) << R_TEXF) - 1 - VMARGIN;
     int64_t a = (t->wx * k->rcp) >> 23;  /* w_x / w, Q32 per pixel */
     int64_t su, sv, sau, sav, vend;
 
     if ((a < 0 ? -a : a) * m > ((int64_t)1 << 28))
         return 0; /* |a k| > 1/16 */
-    su = (r_wmul(t->ux_q28, k->rcp) >> (31 - r->tex.log2_width)) - (r_wmul(k->u64, a) >> 32);
-    sv = (r_wmul(t->vx_q28, k->rcp) >> (31 - r->tex.log2_height)) - (r_wmul(k->v, a) >> 32);
+    su = (r_wmul(t->ux_q28, k->rcp) >> t->shu) - (r_wmul(k->u64, a) >> 32);
+    sv = (r_wmul(t->vx_q28, k->rcp) >> t->shv) - (r_wmul(k->v, a) >> 32);
     if (!taylor_ok(su, sv, a, m))
         return 0;
     sau = r_wmul(su, a) >> 32;
@@ -416,8 +416,8 @@ static void span_general(const mbc_render *r, const r_tctx *t, uint16_t *zb, uin
     while (n > 0) {
         int32_t m = n - 1 > R_SEG ? R_SEG : n - 1, du = 0, ddu = 0, dv = 0, ddv = 0;
         knot k;
-        knot_at(r, r_z_clamp(z), ue, ve, &k);
-        while (m > 0 && !segment(r, t, &k, m, &du, &ddu, &dv, &ddv))
+        knot_at(t, r_z_clamp(z), ue, ve, &k);
+        while (m > 0 && !segment(t, &k, m, &du, &ddu, &dv, &ddv))
             m >>= 1;
         if (m == 0)
             du = ddu = dv = ddv = 0;
