@@ -224,14 +224,15 @@ R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t
 }
 
 /* The plane in 32 bits (depth, light): gradients rounded to the attribute's
- * own fraction, the reference value from them; gx64 keeps the e16 x
- * gradient. */
+ * own fraction, the reference value from them; gx64, unless NULL, gets the
+ * e16 x gradient. */
 R_ALWAYS_INLINE void plane32(r_geo *g, int32_t a0, int32_t a1, int32_t a2, uint32_t *c,
                              int32_t *gx, int32_t *gy, int64_t *gx64)
 {
     int64_t x, y;
     gradients(g, a0, a1, a2, &x, &y);
-    *gx64 = x;
+    if (gx64)
+        *gx64 = x;
     *gx = (int32_t)((x + 0x8000) >> 16);
     *gy = (int32_t)((y + 0x8000) >> 16);
     *c = (uint32_t)a0 + (uint32_t)(((int64_t)*gx * g->ox + (int64_t)*gy * g->oy) >> R_SUB);
@@ -247,7 +248,7 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
     r_geo g;
     r_edge el, es;
     int keep, mid_left;
-    int64_t pzx, plx; /* depth and light x gradients, e16 */
+    int64_t pzx; /* the depth's x gradient, e16 (for w_x) */
     int32_t y0 = vt[i0].y_q8, y1 = vt[i1].y_q8, y2 = vt[i2].y_q8, ty;
 
     /* sort the corners by y (k* keep their submission positions) */
@@ -402,7 +403,7 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
     if (r->lit) {
         uint32_t l0;
         plane32(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
-                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16, &plx);
+                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16, NULL);
         c.l_q16 = (int32_t)l0;
     } else {
         c.l_q16 = 255 << 16;
