@@ -33,8 +33,6 @@ struct mbc_decoder {
     uint16_t *uv;                     /* 2 a vertex (spherical coordinates, SPEC 5) */
     uint8_t *tri_flags;               /* 1 a triangle (seam / pole corrections) */
     const uint16_t *tris;             /* 3 a triangle: the model's in place, or a copy */
-    mbc_q16_t *eye_q16;               /* 3 a vertex, eye space: in the animation engine's
-                                         scratch (written and read within a render) */
     mbc_q16_t *shape_ctrl_q16;        /* 3 a vertex: model-update control displacements */
     uint8_t *shape_mask;              /* 1 bit a vertex */
     mbc_q16_t *shape_out_q16;         /* the person's rest mesh while it is rebuilt: the
@@ -65,7 +63,7 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
     part[5] = align8(nv * 2u * 2u);
     part[6] = align8(nt);
     part[7] = mbc_model_triangles_in_place(m) ? 0 : align8(nt * 3u * 2u);
-    part[8] = 0;                      /* (eye positions: the animation engine's scratch) */
+    part[8] = 0;                      /* (eye positions: none, the renderer transforms) */
     part[9] = 0;                      /* (normals stay in model space) */
     part[10] = align8(nv * 3u * 4u) + align8((nv + 7u) / 8u);        /* ctrl + mask */
     part[11] = 0;
@@ -103,7 +101,7 @@ static int reset_person(mbc_decoder *d)
     if ((err = mbc_anim_init(d->anim, mbc_anim_size_for(&d->model), &d->model,
                              d->fps)) != MBC_OK)
         return err;
-    d->eye_q16 = d->shape_out_q16 = (mbc_q16_t *)mbc_anim_scratch(d->anim, &scratch);
+    d->shape_out_q16 = (mbc_q16_t *)mbc_anim_scratch(d->anim, &scratch);
     for (i = 0; i < 3u * d->model.vertex_count; i++)
         d->shape_ctrl_q16[i] = 0;
     for (i = 0; i < (d->model.vertex_count + 7u) / 8u; i++)
@@ -340,27 +338,25 @@ int mbc_decoder_set_output(mbc_decoder *d, void *buf0, void *buf1, size_t stride
  * it in eye space (the camera looks along +z), Q2.14. */
 static const int16_t light_eye_q14[3] = { -4681, 7022, -13652 };
 
-/* Model -> world (the head's global motion) -> eye space for the positions.
- * The normals stay in model space: the light goes the other way instead,
- * through the transpose of the rotation (n . l is the same in both spaces),
- * which saves a normal array and a transform per vertex. */
-static void to_eye_space(mbc_decoder *d, int16_t light_model_q14[3])
+/* Model -> world (the head's global motion) -> eye space: the renderer
+ * applies `mv` to the positions as it projects them. The normals stay in
+ * model space: the light goes the other way instead, through the transpose
+ * of the rotation (n . l is the same in both spaces), which saves a normal
+ * array and a transform per vertex. */
+static void view_transform(const mbc_decoder *d, mbc_mat4 *mv, int16_t light_model_q14[3])
 {
     static const mbc_camera camera = { { 0, 0, VIEW_DISTANCE_Q16 }, 0, 0 };
-    const mbc_q16_t *pos = mbc_anim_positions(d->anim);
-    mbc_mat4 view, model, mv, rot;
+    mbc_mat4 view, model, rot;
     mbc_pose pose;
-    uint32_t i, k;
+    uint32_t k;
     mbc_anim_pose(d->anim, &pose);
     mbc_camera_matrix(&camera, &view);
     mbc_pose_matrix(&pose, &model);
-    mbc_mat4_mul(&view, &model, &mv);
+    mbc_mat4_mul(&view, &model, mv);
     pose.scale_q16 = MBC_Q16_ONE;
     pose.translate_q16[0] = pose.translate_q16[1] = pose.translate_q16[2] = 0;
     mbc_pose_matrix(&pose, &model);
     mbc_mat4_mul(&view, &model, &rot);
-    for (i = 0; i < d->model.vertex_count; i++)
-        mbc_mat4_apply(&mv, pos + 3u * i, d->eye_q16 + 3u * i);
     for (k = 0; k < 3; k++) {
         int64_t acc = (int64_t)rot.m[0][k] * light_eye_q14[0] + (int64_t)rot.m[1][k] * light_eye_q14[1] +
                       (int64_t)rot.m[2][k] * light_eye_q14[2];
@@ -372,10 +368,11 @@ int mbc_decoder_render_begin(mbc_decoder *d)
 {
     mbc_render_params p;
     mbc_render_mesh mesh;
+    mbc_mat4 mv;
     int err;
     if (!d)
         return MBC_EINVAL;
-    to_eye_space(d, p.light_dir_q14);
+    view_transform(d, &mv, p.light_dir_q14);
     p.texture = d->has_texture ? &d->texture : 0;
     p.flags = MBC_RENDER_LIGHT | (d->cfg.bilinear ? MBC_RENDER_BILINEAR : 0u);
     p.clear_rgb[0] = 38;
@@ -390,7 +387,8 @@ int mbc_decoder_render_begin(mbc_decoder *d)
         return err;
     mesh.vertex_count = d->model.vertex_count;
     mesh.triangle_count = d->model.triangle_count;
-    mesh.pos_q16 = d->eye_q16;
+    mesh.pos_q16 = mbc_anim_positions(d->anim);
+    mesh.model_view = &mv;
     mesh.normal_q14 = mbc_anim_normals_q14(d->anim);   /* model space, like the light */
     mesh.intensity = 0;
     mesh.uv = d->uv;

@@ -294,11 +294,18 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
         const int64_t dq = (int64_t)r->cam.near_q16 << 30, zn = r->cam.near_q16, zf = r->cam.far_q16;
         const int64_t mx = r->mx_q16, my = r->my_q16, gxo = r->gxo_q8, gyo = r->gyo_q8;
         const int32_t cx = (int32_t)r->width * 128, cy = (int32_t)r->height * 128;
-        const mbc_q16_t *p = m->pos_q16;
+        const mbc_mat4 *mv = m->model_view;
         r_vert *v = r->vert + base;
         uint8_t *vc = r->vclip + base;
-        for (i = 0; i < nv; i++, p += 3, v++, vc++) {
-            int64_t z = p[2];
+        for (i = 0; i < nv; i++, v++, vc++) {
+            mbc_q16_t e[3];
+            const mbc_q16_t *p = m->pos_q16 + 3u * i;
+            int64_t z;
+            if (mv) {
+                mbc_mat4_apply(mv, p, e);
+                p = e;
+            }
+            z = p[2];
             if (z >= zn && z <= zf) {
                 int64_t w = mbc_sdiv64(dq + z / 2, z); /* D / z_E, Q30 */
                 int64_t xo = ((((int64_t)p[0] * w) >> 22) * mx + ((int64_t)1 << 31)) >> 32;
@@ -376,9 +383,14 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
                 mbc_q16_t eye[3][3];
                 int32_t u[3], v[3], l[3];
                 int k, j;
-                for (k = 0; k < 3; k++)
-                    for (j = 0; j < 3; j++)
-                        eye[k][j] = m->pos_q16[3 * t[k] + (uint32_t)j];
+                for (k = 0; k < 3; k++) {
+                    const mbc_q16_t *p = m->pos_q16 + 3u * t[k];
+                    if (m->model_view)
+                        mbc_mat4_apply(m->model_view, p, eye[k]);
+                    else
+                        for (j = 0; j < 3; j++)
+                            eye[k][j] = p[j];
+                }
                 corner_uv(m->uv, t, m->tri_flags ? m->tri_flags[i] : 0, u, v);
                 l[0] = r->vlight[a];
                 l[1] = r->vlight[b];

@@ -35,6 +35,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "mbc/fixed.h"
+#include "mbc/transform.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -132,7 +133,10 @@ typedef struct mbc_render_params {
 /* ---- Meshes ------------------------------------------------------------------ */
 typedef struct mbc_render_mesh {
     uint32_t vertex_count, triangle_count;
-    const mbc_q16_t *pos_q16;    /* 3 a vertex: eye space, Q16.16 */
+    const mbc_q16_t *pos_q16;    /* 3 a vertex, Q16.16: eye space, or model space with */
+    const mbc_mat4 *model_view;  /* this model -> eye matrix (mbc_mat4_apply, vertex by
+                                    vertex as they are projected: no eye-space copy of the
+                                    mesh), or NULL */
     const int16_t *normal_q14;   /* 3 a vertex: unit eye-space normals (Q2.14), or NULL */
     const uint8_t *intensity;    /* 1 a vertex (0..255), or NULL; used without normals */
     const uint16_t *uv;          /* 2 a vertex (Q0.16, see mbc_sphere_uv), or NULL */
