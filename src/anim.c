@@ -37,6 +37,24 @@ static void cache_aus(mbc_anim *a)
     }
 }
 
+/* Most triangles around one vertex (the normal sums' bound), counted in
+ * the normal accumulators before the first deformation. */
+static uint32_t count_max_faces(mbc_anim *a)
+{
+    uint32_t *count = (uint32_t *)(void *)anim_nacc(a);
+    uint32_t i, t, most = 0;
+    for (i = 0; i < a->vertex_count; i++)
+        count[i] = 0;
+    for (t = 0; t < a->model.triangle_count; t++) {
+        uint16_t v[3];
+        mbc_model_triangle(&a->model, t, v);
+        for (i = 0; i < 3; i++)
+            if (++count[v[i]] > most)
+                most = count[v[i]];
+    }
+    return most;
+}
+
 int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
 {
     uint32_t i;
@@ -45,12 +63,6 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
         return MBC_EINVAL;
     if (m->au_count > MBC_MODEL_MAX_AUS)
         return MBC_ELIMIT;
-    for (i = 0; i < m->vertex_count; i++) {
-        uint32_t first, count;
-        mbc_model_neighbours(m, i, &first, &count);
-        if (count > ANIM_MAX_VALENCE)      /* normal sums must fit int64 */
-            return MBC_ELIMIT;
-    }
     if (size < mbc_anim_size_for(m))
         return MBC_ESMALL;
     a->model = *m;
@@ -80,6 +92,7 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
     }
     for (i = 0; i < m->vertex_count; i++)
         mbc_model_vertex(m, i, anim_rest(a) + 3 * i);
+    a->max_faces = count_max_faces(a);
     mbc_anim_clear_queues(a);
     a->face_busy_until = 0;
     a->resting = 1;

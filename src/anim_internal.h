@@ -6,13 +6,11 @@
 
 #include "mbc/anim.h"
 
-/* Per vertex: normal accumulator xyz (int64: exact sums of face cross
- * products; the normals, int16 xyz, are written over its start and the rest
- * of it is the caller's scratch between deformations), rest xyz, deformed
- * xyz (int32). */
-#define ANIM_BYTES_PER_VERTEX (3 * 8 + 3 * 4 + 3 * 4)
+/* Per vertex: normal accumulator xyz (int32 sums of rounded face cross
+ * products; the normals, int16 xyz, are written over its start), rest xyz,
+ * deformed xyz (int32). */
+#define ANIM_BYTES_PER_VERTEX (3 * 4 + 3 * 4 + 3 * 4)
 #define ANIM_CHANNELS MBC_POSE_CHANNELS
-#define ANIM_MAX_VALENCE 120      /* neighbours of a vertex (faces around it): sums fit int64 */           /* rot x, y, z, translate x, y, z, scale */
 
 typedef struct anim_au {
     mbc_q16_t cur_q16, dst_q16;   /* extension, percent Q16.16 */
@@ -34,6 +32,7 @@ struct mbc_anim {
     mbc_jaw_info jaw;
     int32_t jaw_au;               /* -1: no jaw */
     uint32_t fps, frame, vertex_count, au_count;
+    uint32_t max_faces;           /* most triangles around one vertex (normal sums) */
     uint32_t rest_return_frames, face_busy_until, resting;
     mbc_face_event face_q[MBC_ANIM_QUEUE_LEN];
     mbc_motion_event motion_q[MBC_ANIM_QUEUE_LEN];
@@ -52,14 +51,9 @@ static inline anim_au *anim_aus(const mbc_anim *a)
                                (size_t)a->vertex_count * ANIM_BYTES_PER_VERTEX);
 }
 
-static inline int64_t *anim_nacc(mbc_anim *a) { return a->vertex_data; }
-static inline mbc_q16_t *anim_rest(mbc_anim *a)
-{
-    return (mbc_q16_t *)(void *)(a->vertex_data + 3 * a->vertex_count);
-}
+static inline int32_t *anim_nacc(mbc_anim *a) { return (int32_t *)(void *)a->vertex_data; }
+static inline mbc_q16_t *anim_rest(mbc_anim *a) { return anim_nacc(a) + 3 * a->vertex_count; }
 static inline mbc_q16_t *anim_pos(mbc_anim *a) { return anim_rest(a) + 3 * a->vertex_count; }
 static inline int16_t *anim_norm(mbc_anim *a) { return (int16_t *)(void *)a->vertex_data; }
-/* What the normals leave of the accumulators: 8-byte aligned. */
-static inline size_t anim_scratch_offset(const mbc_anim *a) { return (6u * a->vertex_count + 7u) & ~(size_t)7u; }
 
 #endif

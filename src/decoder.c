@@ -36,7 +36,7 @@ struct mbc_decoder {
     mbc_q16_t *shape_ctrl_q16;        /* 3 a vertex: model-update control displacements */
     uint8_t *shape_mask;              /* 1 bit a vertex */
     mbc_q16_t *shape_out_q16;         /* the person's rest mesh while it is rebuilt: the
-                                         same scratch, free between renders */
+                                         animation engine's scratch (its positions) */
 };
 
 static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
@@ -159,6 +159,8 @@ static void shape_piece(mbc_decoder *d, const mbc_bs_shape_piece *p)
                            d->shape_out_q16) == MBC_OK &&
         mbc_anim_set_rest(d->anim, d->shape_out_q16, d->model.vertex_count) == MBC_OK)
         (void)update_uv(d, mbc_anim_rest(d->anim));
+    else
+        mbc_anim_deform(d->anim);     /* the positions again (the build's scratch) */
 }
 
 static void on_item(void *user, const mbc_bs_item *it)

@@ -978,9 +978,10 @@ static void check_state_transfer(const char *file)
 static void test_state_transfer_octa(void **state) { (void)state; check_state_transfer("octa.mbm"); }
 static void test_state_transfer_head(void **state) { (void)state; check_state_transfer("generic_head.mbm"); }
 
-/* The scratch the engine lends between deformations (the decoder keeps its
- * eye-space positions there): big enough, aligned, inside the state, and
- * anything written into it changes nothing the engine computes. */
+/* The scratch the engine lends for building a rest mesh (the decoder builds
+ * the person's there): big enough, aligned, inside the state; anything
+ * written into it changes nothing the next deformation computes, and a
+ * rest mesh built in it is taken as from anywhere else. */
 static void test_scratch(void **state)
 {
     fixture f;
@@ -1015,10 +1016,22 @@ static void test_scratch(void **state)
         assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
         assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
         memset(sb, 0xA5 + k, bytes);
-        /* the results themselves lie outside it */
-        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
+        /* the rest mesh, the normals and the AU states lie outside it */
         assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
         assert_memory_equal(mbc_anim_rest(a), mbc_anim_rest(b), 12u * f.m.vertex_count);
+    }
+    /* a rest mesh built in the scratch: the same as one given from outside */
+    {
+        mbc_q16_t *out = (mbc_q16_t *)(void *)sb;
+        mbc_q16_t *copy = scratch(12u * f.m.vertex_count);
+        uint32_t i;
+        for (i = 0; i < 3u * f.m.vertex_count; i++)
+            copy[i] = out[i] = mbc_anim_rest(a)[i] + (mbc_q16_t)(i % 7u) * 97;
+        assert_int_equal(mbc_anim_set_rest(b, out, f.m.vertex_count), MBC_OK);
+        assert_int_equal(mbc_anim_set_rest(a, copy, f.m.vertex_count), MBC_OK);
+        assert_memory_equal(mbc_anim_rest(a), mbc_anim_rest(b), 12u * f.m.vertex_count);
+        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
+        assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
     }
     fixture_close(&f);
 }

@@ -155,11 +155,12 @@ const mbc_q16_t *mbc_anim_positions(const mbc_anim *a);
 const int16_t *mbc_anim_normals_q14(const mbc_anim *a);
 /* The rest mesh (the model's, or the person's of mbc_anim_set_rest). */
 const mbc_q16_t *mbc_anim_rest(const mbc_anim *a);
-/* Memory inside the state that holds nothing between deformations: at
- * least 12 bytes a vertex, 8-byte aligned (*bytes says how many). The
- * caller may keep per-frame data there (the decoder its eye-space
- * positions) until the next mbc_anim_deform, mbc_anim_set_rest or
- * mbc_anim_init, which overwrite it. */
+/* Room to build a new rest mesh in for mbc_anim_set_rest (12 bytes a
+ * vertex, 8-byte aligned; *bytes says how many): the positions' array,
+ * which mbc_anim_deform recomputes from the rest mesh. Writing it
+ * invalidates mbc_anim_positions and mbc_anim_normals_q14 until the next
+ * mbc_anim_set_rest or mbc_anim_deform (the decoder builds the person's
+ * mesh there between renders). */
 void *mbc_anim_scratch(mbc_anim *a, size_t *bytes);
 
 #ifdef __cplusplus

@@ -17,7 +17,16 @@
 #define FW_W 176
 #define FW_H 144
 #define FW_BAND 16
-#define FW_DECODER_BYTES 134600u     /* mbc_decoder_size() at QCIF/16 lines, 256x128 texture */
+/* mbc_decoder_size() at QCIF/16 lines, 256x128 texture: on 32-bit targets
+ * (Cortex-M, armhf), and on 64-bit hosts (pointers in the state). The run
+ * fails if the block is too small or more than FW_DECODER_SLACK too big, so
+ * the RAM figure stays the decoder's. */
+#if UINTPTR_MAX > 0xFFFFFFFFu
+#define FW_DECODER_BYTES 128880u
+#else
+#define FW_DECODER_BYTES 128688u
+#endif
+#define FW_DECODER_SLACK 64u
 #define FW_TAIL_FRAMES 12
 
 static uint64_t decoder_mem[FW_DECODER_BYTES / 8];     /* 8-byte aligned */
@@ -63,6 +72,8 @@ int fw_scenario_run(const fw_platform *p)
         return err;
     if (mbc_decoder_size(&m, &cfg) == 0 || mbc_decoder_size(&m, &cfg) > sizeof decoder_mem)
         return MBC_ESMALL;
+    if (sizeof decoder_mem > mbc_decoder_size(&m, &cfg) + FW_DECODER_SLACK)
+        return MBC_ELIMIT;            /* FW_DECODER_BYTES is out of date */
     if ((err = mbc_decoder_init(&ctx.d, decoder_mem, sizeof decoder_mem, &m, &cfg)) != MBC_OK)
         return err;
     ctx.p = p;
