@@ -238,10 +238,75 @@ R_ALWAYS_INLINE void plane32(r_geo *g, int32_t a0, int32_t a1, int32_t a2, uint3
     *c = (uint32_t)a0 + (uint32_t)(((int64_t)*gx * g->ox + (int64_t)*gy * g->oy) >> R_SUB);
 }
 
-int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const r_band *band)
+/* The corners of kept triangle `ref`: its mesh-local indices t (the vertex
+ * slots are vbase + t[k]); *mesh is its mesh, NULL for a clip pool triangle
+ * (slots t[k] themselves, vbase 0). */
+R_ALWAYS_INLINE const uint16_t *tri_slots(const mbc_render *r, uint32_t ref, const r_mesh **mesh,
+                                          uint32_t *vbase)
+{
+    const r_mesh *m;
+    if (ref >= R_REF_POOL) {
+        *mesh = NULL;
+        *vbase = 0;
+        return r->ptri[ref - R_REF_POOL];
+    }
+    m = &r->mesh[r->nmesh - 1];
+    while (m->tbase > ref)
+        m--;
+    *mesh = m;
+    *vbase = m->vbase;
+    return m->tris + 3u * (ref - m->tbase);
+}
+
+/* Texture coordinates of the corners (textured frames): u with the seam
+ * (+1 width) and pole (mean of the others) corrections, and v. */
+R_ALWAYS_INLINE void tri_uv(const mbc_render *r, uint32_t ref, const r_mesh *m, const uint16_t t[3],
+                            int32_t u[3], int32_t v[3])
+{
+    int k;
+    if (!m) {
+        for (k = 0; k < 3; k++) {
+            const uint16_t *uv = r->puv[t[k] - r->max_vertices];
+            u[k] = (int32_t)uv[0] + ((r->vclip[t[k]] & R_U_HI) ? 65536 : 0);
+            v[k] = uv[1];
+        }
+    } else {
+        uint32_t flags = m->tri_flags ? m->tri_flags[ref - m->tbase] : 0u;
+        for (k = 0; k < 3; k++) {
+            const uint16_t *uv = m->uv + 2u * t[k];
+            u[k] = (int32_t)uv[0] + (int32_t)((flags >> k) & 1u) * 65536;
+            v[k] = uv[1];
+        }
+        if (flags & MBC_UV_POLE_MASK) {
+            int q = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
+            u[q] = (u[(q + 1) % 3] + u[(q + 2) % 3]) / 2;
+        }
+    }
+}
+
+int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3])
+{
+    const r_mesh *m;
+    const uint16_t *t;
+    uint32_t vbase, j;
+    if (k >= r->ntri)
+        return 0;
+    t = tri_slots(r, r->ref[k], &m, &vbase);
+    for (j = 0; j < 3; j++)
+        idx[j] = (int)(vbase + t[j]);
+    if (r->textured)
+        tri_uv(r, r->ref[k], m, t, u, v);
+    return 1;
+}
+
+int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band)
 {
     const r_vert *vt = r->vert;
-    int i0 = t->v[0], i1 = t->v[1], i2 = t->v[2], k0 = 0, k1 = 1, k2 = 2, tmp;
+    int i0, i1, i2, k0 = 0, k1 = 1, k2 = 2, tmp;
+    int32_t tu[3], tv[3];
+    const r_mesh *mesh;
+    const uint16_t *t;
+    uint32_t vbase;
     const r_vert *s0, *s1, *s2;
     int32_t top, midl, bot, ra, rb;
     r_tctx c;
@@ -249,7 +314,15 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
     r_edge el, es;
     int keep, mid_left;
     int64_t pzx; /* the depth's x gradient, e16 (for w_x) */
-    int32_t y0 = vt[i0].y_q8, y1 = vt[i1].y_q8, y2 = vt[i2].y_q8, ty;
+    int32_t y0, y1, y2, ty;
+
+    t = tri_slots(r, ref, &mesh, &vbase);
+    i0 = (int)(vbase + t[0]);
+    i1 = (int)(vbase + t[1]);
+    i2 = (int)(vbase + t[2]);
+    y0 = vt[i0].y_q8;
+    y1 = vt[i1].y_q8;
+    y2 = vt[i2].y_q8;
 
     /* sort the corners by y (k* keep their submission positions) */
     if (y0 > y1) { tmp = i0; i0 = i1; i1 = tmp; tmp = k0; k0 = k1; k1 = tmp; ty = y0; y0 = y1; y1 = ty; }
@@ -301,24 +374,13 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
           (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.z_q15, &c.dz_q15,
           &c.zy_q15, &pzx);
     if (r->textured) {
-        /* u with the seam (+1 width) and pole (mean of the others) corrections */
-        int32_t u[3];
-        u[0] = (int32_t)vt[t->v[0]].u + ((r->vclip[t->v[0]] & R_U_HI) ? 65536 : 0) +
-               ((flags & 1) ? 65536 : 0);
-        u[1] = (int32_t)vt[t->v[1]].u + ((r->vclip[t->v[1]] & R_U_HI) ? 65536 : 0) +
-               ((flags & 2) ? 65536 : 0);
-        u[2] = (int32_t)vt[t->v[2]].u + ((r->vclip[t->v[2]] & R_U_HI) ? 65536 : 0) +
-               ((flags & 4) ? 65536 : 0);
-        if (flags & MBC_UV_POLE_MASK) {
-            int q = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
-            u[q] = (u[(q + 1) % 3] + u[(q + 2) % 3]) / 2;
-        }
-        plane(&g, (int32_t)(((int64_t)u[k0] * s0->w_q30) >> 18),
-              (int32_t)(((int64_t)u[k1] * s1->w_q30) >> 18),
-              (int32_t)(((int64_t)u[k2] * s2->w_q30) >> 18), &c.u, &c.ux, &c.uy);
-        plane(&g, (int32_t)(((int64_t)s0->v * s0->w_q30) >> 18),
-              (int32_t)(((int64_t)s1->v * s1->w_q30) >> 18),
-              (int32_t)(((int64_t)s2->v * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
+        tri_uv(r, ref, mesh, t, tu, tv);
+        plane(&g, (int32_t)(((int64_t)tu[k0] * s0->w_q30) >> 18),
+              (int32_t)(((int64_t)tu[k1] * s1->w_q30) >> 18),
+              (int32_t)(((int64_t)tu[k2] * s2->w_q30) >> 18), &c.u, &c.ux, &c.uy);
+        plane(&g, (int32_t)(((int64_t)tv[k0] * s0->w_q30) >> 18),
+              (int32_t)(((int64_t)tv[k1] * s1->w_q30) >> 18),
+              (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
         c.tex = (const uint8_t *)r->tex.texels;
         c.wm = r->tex.width - 1u;
         c.hmax = (int32_t)r->tex.height - 1;
@@ -338,7 +400,7 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
             uint32_t wmin = s0->w_q30 < s1->w_q30 ? s0->w_q30 : s1->w_q30;
             uint32_t rcpmax;
             int64_t amax, smax;
-            int32_t vlo = s0->v, vhi = s0->v, uhi;
+            int32_t vlo = tv[0], vhi = tv[0], uhi;
             int32_t lo, hi, margin; /* v texels Q20: below 2^30 */
             if (s2->w_q30 < wmin) wmin = s2->w_q30;
             rcpmax = r_rcp_q23(wmin);
@@ -347,18 +409,18 @@ int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const 
             if (c.mlim > R_SEG) c.mlim = R_SEG;
             /* v over the triangle lies between its corner values; the steps stay
              * within (range / 128 + 2^-8 texel) of it */
-            if (s1->v < vlo) vlo = s1->v;
-            if (s1->v > vhi) vhi = s1->v;
-            if (s2->v < vlo) vlo = s2->v;
-            if (s2->v > vhi) vhi = s2->v;
+            if (tv[1] < vlo) vlo = tv[1];
+            if (tv[1] > vhi) vhi = tv[1];
+            if (tv[2] < vlo) vlo = tv[2];
+            if (tv[2] > vhi) vhi = tv[2];
             lo = vlo << (r->tex.log2_height + R_TEXF - 16);
             hi = vhi << (r->tex.log2_height + R_TEXF - 16);
             margin = ((hi - lo) >> 7) + (1 << 12);
             c.vsafe = !g.sat && lo >= margin && hi + margin < ((int32_t)r->tex.height << R_TEXF);
             /* does the Taylor bound |s| m (a m)^2 <= 2^-8 texel hold for every
              * span of up to mlim + 1 pixels? |du/dx| <= (|U_x| + u |W_x|) / W */
-            uhi = u[0] > u[1] ? u[0] : u[1];
-            if (u[2] > uhi) uhi = u[2];
+            uhi = tu[0] > tu[1] ? tu[0] : tu[1];
+            if (tu[2] > uhi) uhi = tu[2];
             smax = ((((c.ux_q28 < 0 ? -c.ux_q28 : c.ux_q28) * rcpmax) >> (31 - r->tex.log2_width)) +
                     ((((int64_t)uhi << (r->tex.log2_width + R_TEXF - 16)) * amax) >> 32));
             {

@@ -12,7 +12,7 @@
 #define ALIGN8(n) (((n) + 7u) & ~(size_t)7u)
 
 typedef struct layout {
-    size_t zbuf, vert, vlight, vclip, tri, tflags, order, total;
+    size_t zbuf, vert, vlight, vclip, ref, bucket, order, total;
 } layout;
 
 static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned max_vertices,
@@ -33,9 +33,9 @@ static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned 
     off = ALIGN8(off + nv);
     l->vclip = off;
     off = ALIGN8(off + nv);
-    l->tri = off;
-    off = ALIGN8(off + nt * sizeof(r_tri));
-    l->tflags = off;
+    l->ref = off;
+    off = ALIGN8(off + nt * sizeof(uint16_t));
+    l->bucket = off;
     off = ALIGN8(off + nt);
     l->order = off;
     off = ALIGN8(off + nt * sizeof(uint16_t));
@@ -146,8 +146,8 @@ int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_c
     r->vert = (r_vert *)(void *)(base + l.vert);
     r->vlight = base + l.vlight;
     r->vclip = base + l.vclip;
-    r->tri = (r_tri *)(void *)(base + l.tri);
-    r->tflags = base + l.tflags;
+    r->ref = (uint16_t *)(void *)(base + l.ref);
+    r->bucket = base + l.bucket;
     r->order = (uint16_t *)(void *)(base + l.order);
     /* bucket = first row >> sort_shift < 256 */
     while (((unsigned)(r->height - 1) >> r->sort_shift) > 255u)
@@ -218,6 +218,7 @@ int mbc_render_begin(mbc_render *r, const mbc_render_params *p)
     if (!r->rows)
         return MBC_EUNSUPPORTED; /* a mode compiled out (raster_span.c) */
     r->nvert = r->npool = r->ntri = 0;
+    r->nmesh = r->nref = r->nptri = 0;
     memset(&r->stats, 0, sizeof(r->stats));
     r->state = R_FRAME;
     return MBC_OK;

@@ -13,19 +13,18 @@
 static void sort_triangles(mbc_render *r)
 {
     uint16_t *h = r->hist;
-    unsigned s = r->sort_shift;
     uint32_t i, b, sum = 0;
 
     memset(r->hist, 0, sizeof(r->hist));
     for (i = 0; i < r->ntri; i++)
-        h[r->tri[i].key >> s]++;
+        h[r->bucket[i]]++;
     for (b = 0; b < 256; b++) {
         uint32_t c = h[b];
         h[b] = (uint16_t)sum;
         sum += c;
     }
     for (i = 0; i < r->ntri; i++)
-        r->order[h[r->tri[i].key >> s]++] = (uint16_t)i;
+        r->order[h[r->bucket[i]]++] = (uint16_t)i;
 }
 
 /* Store a 64-bit pattern n times from p (8-byte aligned). volatile keeps the
@@ -148,12 +147,12 @@ int mbc_render_band(mbc_render *r)
      * (nactive <= cursor), so it needs no array of its own */
     s = r->sort_shift;
     last_bucket = (uint32_t)(band.y1 - 1) >> s;
-    while (r->cursor < r->ntri && ((uint32_t)r->tri[r->order[r->cursor]].key >> s) <= last_bucket)
+    while (r->cursor < r->ntri && r->bucket[r->order[r->cursor]] <= last_bucket)
         r->order[r->nactive++] = r->order[r->cursor++];
     /* rasterise in activation order; keep those that continue below */
     for (i = j = 0; i < r->nactive; i++) {
         uint16_t t = r->order[i];
-        if (r_raster_triangle(r, &r->tri[t], r->tflags[t], &band))
+        if (r_raster_triangle(r, r->ref[t], &band))
             r->order[j++] = t;
     }
     r->nactive = j;

@@ -84,14 +84,14 @@ static uint8_t light_vertex(const mbc_render_params *p, const int16_t n[3])
 
 /* ---- Triangle store ---------------------------------------------------------- */
 
-/* Store a triangle of projected vertices with signed area `area2` (screen
- * rows go down, so counter-clockwise as the viewer sees it, OpenGL's
- * GL_CCW front face, is negative) when it has pixel rows on screen. */
-R_ALWAYS_INLINE void store_front(mbc_render *r, uint16_t a, uint16_t b, uint16_t c, uint8_t flags)
+/* Keep triangle `ref` (front-facing: screen rows go down, so counter-
+ * clockwise as the viewer sees it, OpenGL's GL_CCW front face, has a
+ * negative signed area) of projected vertices a, b, c when it has pixel
+ * rows on screen. */
+R_ALWAYS_INLINE void store_front(mbc_render *r, uint32_t a, uint32_t b, uint32_t c, uint32_t ref)
 {
     const r_vert *va = &r->vert[a], *vb = &r->vert[b], *vc = &r->vert[c];
     int32_t ymin = va->y_q8, ymax = va->y_q8, xmin = va->x_q8, xmax = va->x_q8, top, bot;
-    r_tri *t;
 
     if (vb->y_q8 < ymin) ymin = vb->y_q8;
     if (vb->y_q8 > ymax) ymax = vb->y_q8;
@@ -113,27 +113,33 @@ R_ALWAYS_INLINE void store_front(mbc_render *r, uint16_t a, uint16_t b, uint16_t
         r->stats.dropped++;
         return;
     }
-    t = &r->tri[r->ntri];
-    t->v[0] = a;
-    t->v[1] = b;
-    t->v[2] = c;
-    t->key = (uint16_t)(top < 0 ? 0 : top);
-    r->tflags[r->ntri] = flags;
+    r->ref[r->ntri] = (uint16_t)ref;
+    r->bucket[r->ntri] = (uint8_t)((uint32_t)(top < 0 ? 0 : top) >> r->sort_shift);
     r->ntri++;
     r->stats.kept++;
 }
 
-void r_store_triangle(mbc_render *r, uint16_t a, uint16_t b, uint16_t c, uint8_t flags)
+/* A fan triangle of clip pool vertices (slots a, b, c). */
+static void store_pool_triangle(mbc_render *r, uint16_t a, uint16_t b, uint16_t c)
 {
     const r_vert *va = &r->vert[a], *vb = &r->vert[b], *vc = &r->vert[c];
     int64_t area2 = (int64_t)(vb->x_q8 - va->x_q8) * (vc->y_q8 - va->y_q8) -
                     (int64_t)(vc->x_q8 - va->x_q8) * (vb->y_q8 - va->y_q8);
+    uint16_t *t;
 
     if (area2 == 0 || (area2 > 0 && !(r->params.flags & MBC_RENDER_NO_CULL))) {
         r->stats.culled++;
         return;
     }
-    store_front(r, a, b, c, flags);
+    if (r->nptri >= MBC_RENDER_CLIP_POOL) {   /* cannot happen: a fan of n pool vertices has n - 2 */
+        r->stats.dropped++;
+        return;
+    }
+    t = r->ptri[r->nptri];
+    t[0] = a;
+    t[1] = b;
+    t[2] = c;
+    store_front(r, a, b, c, R_REF_POOL + r->nptri++);
 }
 
 /* ---- Clipping ------------------------------------------------------------------ */
@@ -239,15 +245,15 @@ void r_clip_triangle(mbc_render *r, const mbc_q16_t eye[3][3], const int32_t u[3
         const cvert *c = &buf[cur][i];
         r_vert *pv = &r->vert[base + (uint32_t)i];
         project(r, pv, c->p[0], c->p[1], c->p[2]);
-        pv->u = (uint16_t)(c->u & 0xFFFF);
-        pv->v = (uint16_t)(c->v < 0 ? 0 : c->v > 65535 ? 65535 : c->v);
+        r->puv[base - r->max_vertices + (uint32_t)i][0] = (uint16_t)(c->u & 0xFFFF);
+        r->puv[base - r->max_vertices + (uint32_t)i][1] = (uint16_t)(c->v < 0 ? 0 : c->v > 65535 ? 65535 : c->v);
         r->vclip[base + (uint32_t)i] = (uint8_t)((c->u >> 16) & 1 ? R_U_HI : 0);
         r->vlight[base + (uint32_t)i] = (uint8_t)(c->l < 0 ? 0 : c->l > 255 ? 255 : c->l);
     }
     r->stats.clipped++;
     for (i = 1; i + 1 < n; i++)
-        r_store_triangle(r, (uint16_t)base, (uint16_t)(base + (uint32_t)i),
-                         (uint16_t)(base + (uint32_t)i + 1), 0);
+        store_pool_triangle(r, (uint16_t)base, (uint16_t)(base + (uint32_t)i),
+                            (uint16_t)(base + (uint32_t)i + 1));
 }
 
 /* ---- Meshes --------------------------------------------------------------------- */
@@ -270,7 +276,8 @@ static void corner_uv(const uint16_t *uv, const uint16_t idx[3], unsigned flags,
 
 int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
 {
-    uint32_t i, nv, base, ntri0, npool0, culled = 0, rejected = 0;
+    uint32_t i, nv, base, ntri0, npool0, nptri0, culled = 0, rejected = 0;
+    r_mesh *mesh;
     mbc_render_stats st0;
     int lit_normals, lit_given, cull;
 
@@ -282,11 +289,19 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
         (r->textured && m->vertex_count > 0 && !m->uv))
         return MBC_EINVAL;
     nv = m->vertex_count;
-    if (nv > r->max_vertices - r->nvert) {
+    if (nv > r->max_vertices - r->nvert || r->nmesh >= R_MAX_MESHES ||
+        m->triangle_count > R_REF_POOL - r->nref) {
         r->stats.dropped += m->triangle_count;
         return MBC_ELIMIT;
     }
     base = r->nvert;
+    mesh = &r->mesh[r->nmesh];
+    mesh->tris = m->tris;
+    mesh->tri_flags = m->tri_flags;
+    mesh->uv = r->textured ? m->uv : NULL;
+    mesh->vbase = base;
+    mesh->vcount = nv;
+    mesh->tbase = r->nref;
     lit_normals = r->lit && m->normal_q14 != NULL;
     lit_given = r->lit && !lit_normals && m->intensity != NULL;
     {
@@ -321,14 +336,6 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
             r_project_vertex(r, base + i, p);
         }
     }
-    if (m->uv) {
-        const uint16_t *uv = m->uv;
-        r_vert *v = r->vert + base;
-        for (i = 0; i < nv; i++) {
-            v[i].u = uv[2 * i];
-            v[i].v = uv[2 * i + 1];
-        }
-    }
     if (lit_normals && m->shade) {
         /* the vertex's shade scales its light: (l s + 127) / 255, exact for s = 255 */
         for (i = 0; i < nv; i++)
@@ -346,6 +353,7 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
     }
     ntri0 = r->ntri;
     npool0 = r->npool;
+    nptri0 = r->nptri;
     st0 = r->stats;
     cull = !(r->params.flags & MBC_RENDER_NO_CULL);
     {
@@ -359,6 +367,7 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
             if (a >= nv || b >= nv || c >= nv) {
                 r->ntri = ntri0; /* the mesh is not drawn at all */
                 r->npool = npool0;
+                r->nptri = nptri0;
                 r->stats = st0;
                 return MBC_EINDEX;
             }
@@ -375,8 +384,7 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
                 if (area2 == 0 || (area2 > 0 && cull))
                     culled++;
                 else
-                    store_front(r, (uint16_t)a, (uint16_t)b, (uint16_t)c,
-                                m->tri_flags ? m->tri_flags[i] : 0);
+                    store_front(r, a, b, c, mesh->tbase + i);
             } else if (oa & ob & oc) {
                 rejected++;
             } else {
@@ -399,6 +407,8 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
             }
         }
     }
+    r->nmesh++;
+    r->nref += m->triangle_count;
     r->stats.vertices += nv;
     r->stats.triangles += m->triangle_count;
     r->stats.culled += culled;

@@ -39,13 +39,22 @@ enum { R_OUT_NEAR = 1, R_OUT_FAR = 2, R_OUT_LEFT = 4, R_OUT_RIGHT = 8, R_OUT_TOP
 typedef struct r_vert {
     int32_t x_q8, y_q8;   /* valid when the vertex is inside all planes */
     uint32_t w_q30;
-    uint16_t u, v;
 } r_vert;
 
-typedef struct r_tri {
-    uint16_t v[3];        /* vertex cache indices, submission order */
-    uint16_t key;         /* first pixel row (clamped to 0) */
-} r_tri;
+/* A mesh of the frame. Kept triangles refer to its arrays (the caller's,
+ * valid until the frame's last band) instead of copying them: a kept
+ * triangle costs 5 bytes (reference, bucket, order), a vertex 14. */
+typedef struct r_mesh {
+    const uint16_t *tris;       /* 3 a triangle, indices < vcount */
+    const uint8_t *tri_flags;   /* 1 a triangle, or NULL */
+    const uint16_t *uv;         /* 2 a vertex, or NULL (untextured frame) */
+    uint32_t vbase, vcount;     /* its vertex slots */
+    uint32_t tbase;             /* reference of its triangle 0 */
+} r_mesh;
+#define R_MAX_MESHES MBC_RENDER_MAX_MESHES
+/* Triangle references: tbase + i for triangle i of a mesh, R_REF_POOL + j
+ * for fan triangle j of the clip pool (corners in ptri[j]). */
+#define R_REF_POOL (65535u - MBC_RENDER_CLIP_POOL)
 
 enum { R_IDLE = 0, R_FRAME = 1, R_BANDS = 2 };
 
@@ -93,13 +102,19 @@ struct mbc_render {
     r_vert *vert;               /* max_vertices + MBC_RENDER_CLIP_POOL */
     uint8_t *vlight;
     uint8_t *vclip;
-    r_tri *tri;                 /* max_triangles */
-    uint8_t *tflags;
-    uint16_t *order;            /* triangles sorted by key */
+    uint16_t *ref;              /* max_triangles kept triangles: references */
+    uint8_t *bucket;            /* their first pixel row (clamped to 0) >> sort_shift */
+    uint16_t *order;            /* kept triangles sorted by bucket */
                                 /* (the triangles overlapping the current band,
                                    order[0..nactive), live in the front of
                                    order that activation has consumed) */
     uint16_t hist[256];
+    /* meshes and the clip pool's triangles and texture coordinates */
+    uint32_t nmesh, nref;       /* meshes added; references handed out */
+    r_mesh mesh[R_MAX_MESHES];
+    uint32_t nptri;
+    uint16_t ptri[MBC_RENDER_CLIP_POOL][3];     /* vertex slots */
+    uint16_t puv[MBC_RENDER_CLIP_POOL][2];      /* u, v of pool vertex j */
 };
 
 /* One band being rasterised: where its pixels and depths go. */
@@ -231,12 +246,13 @@ void r_project_vertex(mbc_render *r, uint32_t slot, const mbc_q16_t p[3]);
  * store the fan. eye: 3 positions; u (with seam/pole applied), v, light. */
 void r_clip_triangle(mbc_render *r, const mbc_q16_t eye[3][3], const int32_t u[3],
                      const int32_t v[3], const int32_t l[3]);
-/* render_clip.c: store a triangle of projected vertices if front-facing and
- * on screen. */
-void r_store_triangle(mbc_render *r, uint16_t a, uint16_t b, uint16_t c, uint8_t flags);
 /* raster_setup.c: rasterise rows [band->y0, band->y1) of a triangle; returns
  * 1 when it has rows below the band (keep it active). */
-int r_raster_triangle(const mbc_render *r, const r_tri *t, uint8_t flags, const r_band *band);
+int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band);
+/* raster_setup.c: the corners of kept triangle k (0 <= k < ntri) as the
+ * set-up sees them: vertex slots, and in textured frames u (seam and pole
+ * corrections applied) and v. 0 if it is skipped. For tests. */
+int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3]);
 /* raster_span.c: set r->rows for the frame's parameters. */
 void r_pick_rows(mbc_render *r);
 

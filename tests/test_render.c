@@ -148,12 +148,13 @@ static void scene_draw(tr_ctx *c, scene *s, unsigned mode)
     m.tris = s->ball.tris;
     m.tri_flags = NULL; /* the ball samples whatever uv: 0 */
     {
+        /* (the uv, like the triangles, stay the renderer's until the frame is done) */
         uint16_t *zero = calloc((size_t)s->ball.nv * 2, sizeof(uint16_t));
         m.uv = zero;
         assert_int_equal(mbc_render_add_mesh(c->r, &m), MBC_OK);
+        assert_int_equal(mbc_render_frame(c->r), MBC_OK);
         free(zero);
     }
-    assert_int_equal(mbc_render_frame(c->r), MBC_OK);
 }
 
 /* ---- Arguments, memory, states --------------------------------------------------- */
@@ -377,6 +378,7 @@ static void test_double_buffered_bands(void **state)
         mbc_texture tex;
         mbc_render_params p;
         mbc_render_mesh m;
+        uint16_t *zero;
         assert_int_equal(tr_open(&c, QW, QH, 16, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
         memset(&d, 0, sizeof(d));
         d.c = &c;
@@ -402,8 +404,8 @@ static void test_double_buffered_bands(void **state)
         m.tris = s.head.tris;
         m.tri_flags = s.flags;
         assert_int_equal(mbc_render_add_mesh(c.r, &m), MBC_OK);
+        zero = calloc((size_t)s.ball.nv * 2, sizeof(uint16_t)); /* kept until the last band */
         {
-            uint16_t *zero = calloc((size_t)s.ball.nv * 2, sizeof(uint16_t));
             m.vertex_count = (uint32_t)s.ball.nv;
             m.triangle_count = (uint32_t)s.ball.nt;
             m.pos_q16 = s.ball_eye;
@@ -412,7 +414,6 @@ static void test_double_buffered_bands(void **state)
             m.tris = s.ball.tris;
             m.tri_flags = NULL;
             assert_int_equal(mbc_render_add_mesh(c.r, &m), MBC_OK);
-            free(zero);
         }
         nb = 0;
         while ((rc = mbc_render_band(c.r)) != MBC_RENDER_DONE) {
@@ -430,6 +431,7 @@ static void test_double_buffered_bands(void **state)
         /* mbc_render_frame refuses to wait on an asynchronous display */
         if (d.pending[0]) dma_complete(&d, 0);
         if (d.pending[1]) dma_complete(&d, 1);
+        free(zero);
         assert_int_equal(nb, 9);
         assert_true(d.busy_seen >= 7);
         assert_memory_equal(c.frame, whole.frame, (size_t)QW * QH * 2);

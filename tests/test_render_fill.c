@@ -46,10 +46,12 @@ static long count_and_check(tr_ctx *c, const tr_mesh *m, const int32_t *e, int c
     assert_int_equal(mbc_render_add_mesh(c->r, &mesh), MBC_OK);
     /* reference: every stored triangle, exact rule */
     for (t = 0; t < c->r->ntri; t++) {
-        int32_t a[2], b[2], d[2];
-        tr_vert_q8(c->r, c->r->tri[t].v[0], a);
-        tr_vert_q8(c->r, c->r->tri[t].v[1], b);
-        tr_vert_q8(c->r, c->r->tri[t].v[2], d);
+        int32_t a[2], b[2], d[2], u[3], v[3];
+        int idx[3];
+        assert_true(r_kept_corners(c->r, t, idx, u, v));
+        tr_vert_q8(c->r, (uint32_t)idx[0], a);
+        tr_vert_q8(c->r, (uint32_t)idx[1], b);
+        tr_vert_q8(c->r, (uint32_t)idx[2], d);
         for (y = 0; y < c->h; y++)
             for (x = 0; x < c->w; x++)
                 ref[y * c->w + x] += (unsigned)tr_covers(a, b, d, x, y);

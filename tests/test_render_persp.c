@@ -30,23 +30,20 @@ static int screen_ref(const mbc_render *r, int x, int y, double edge, double *u,
     uint32_t t;
     int k, hit = 0;
     for (t = 0; t < r->ntri; t++) {
-        const r_tri *tr = &r->tri[t];
         double px[3], py[3], w[3], uu[3], vv[3], l[3], area, ww;
-        uint8_t f = r->tflags[t];
-        int32_t q[3][2];
+        int32_t q[3][2], cu[3], cv[3];
+        int idx[3];
+        if (!r_kept_corners(r, t, idx, cu, cv))
+            continue;
         for (k = 0; k < 3; k++) {
-            const r_vert *vt = &r->vert[tr->v[k]];
+            const r_vert *vt = &r->vert[idx[k]];
             px[k] = vt->x_q8 / 256.0;
             py[k] = vt->y_q8 / 256.0;
             w[k] = vt->w_q30 / 1073741824.0;
-            uu[k] = vt->u + ((r->vclip[tr->v[k]] & R_U_HI) ? 65536.0 : 0) + ((f >> k) & 1 ? 65536.0 : 0);
-            vv[k] = vt->v;
+            uu[k] = cu[k];        /* seam and pole corrections applied */
+            vv[k] = cv[k];
             q[k][0] = vt->x_q8;
             q[k][1] = vt->y_q8;
-        }
-        if (f & MBC_UV_POLE_MASK) {
-            int p = ((f & MBC_UV_POLE_MASK) >> 3) - 1;
-            uu[p] = floor((uu[(p + 1) % 3] + uu[(p + 2) % 3]) / 2);
         }
         if (!tr_covers(q[0], q[1], q[2], x, y))
             continue;

@@ -81,7 +81,10 @@ int mbc_decoder_set_output(mbc_decoder *d, void *buf0, void *buf1, size_t stride
  * MBC_ESTATE (no output set, or a band buffer stays busy). */
 int mbc_decoder_render(mbc_decoder *d);
 /* Asynchronous displays: start the frame, then call mbc_render_band() on
- * mbc_decoder_renderer(d) until it returns MBC_RENDER_DONE. */
+ * mbc_decoder_renderer(d) until it returns MBC_RENDER_DONE. The bands read
+ * the person's texture coordinates: a packet fed between them that
+ * completes a model update changes those of the frame's remaining bands
+ * (feed between frames, as the typical loop does, to avoid it). */
 int mbc_decoder_render_begin(mbc_decoder *d);
 mbc_render *mbc_decoder_renderer(mbc_decoder *d);
 void mbc_decoder_get_stats(const mbc_decoder *d, mbc_decoder_stats *s);

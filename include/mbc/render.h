@@ -45,6 +45,7 @@ extern "C" {
 #define MBC_RENDER_MAX_SIZE 4096     /* width, height: 1..4096 pixels */
 #define MBC_RENDER_MAX_TEX 1024      /* texture width, height: powers of two, 1..1024 */
 #define MBC_RENDER_CLIP_POOL 64      /* extra vertex slots for clipped triangles */
+#define MBC_RENDER_MAX_MESHES 8      /* meshes a frame */
 #define MBC_RENDER_GUARD_PX 2048     /* guard band beyond each screen edge (pixels) */
 
 /* Pixel formats of textures and of the output. RGB565: one native-endian
@@ -160,8 +161,8 @@ typedef struct mbc_render_config {
 } mbc_render_config;
 
 /* Bytes of caller memory for a renderer (0 when out of range): the state,
- * a z-buffer of one band (2 bytes a pixel), 16 + 2 bytes per vertex
- * (max_vertices + MBC_RENDER_CLIP_POOL) and 11 bytes per triangle. The
+ * a z-buffer of one band (2 bytes a pixel), 12 + 2 bytes per vertex
+ * (max_vertices + MBC_RENDER_CLIP_POOL) and 5 bytes per triangle. The
  * band pixel buffers are extra (mbc_render_set_output). Independent of the
  * height: bands are sorted, not binned. */
 size_t mbc_render_size(unsigned width, unsigned band_lines, unsigned max_vertices,
@@ -200,10 +201,15 @@ int mbc_render_begin(mbc_render *r, const mbc_render_params *p);
 
 /* Add a mesh to the frame: projects and classifies every vertex, culls back
  * faces, clips at the near and far planes and the guard band, and keeps the
- * remaining triangles (the mesh arrays may be reused as soon as it returns).
+ * remaining triangles. The kept triangles refer to the mesh's tris,
+ * tri_flags and uv arrays: these must stay valid and unchanged until the
+ * frame's last band (their indices are checked here, once); pos_q16,
+ * normal_q14, intensity and shade may be reused as soon as it returns.
  * Work: linear in the mesh. MBC_EINVAL (NULL arrays, counts),
  * MBC_EINDEX (index >= vertex_count), MBC_ESTATE (no frame begun, or bands
- * started), MBC_ELIMIT (out of vertex or triangle slots: what fitted is kept). */
+ * started), MBC_ELIMIT (out of vertex or triangle slots, more than
+ * MBC_RENDER_MAX_MESHES meshes or 65471 submitted triangles in the frame:
+ * what fitted is kept). */
 int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m);
 /* Statuses of mbc_render_band (errors are negative). */
 #define MBC_RENDER_DONE 1   /* the frame is complete; nothing was rendered */
