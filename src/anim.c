@@ -23,6 +23,12 @@ size_t mbc_anim_size_for(const mbc_model *m)
     return sizeof(mbc_anim) + (size_t)m->vertex_count * ANIM_BYTES_PER_VERTEX + (size_t)m->au_count * sizeof(anim_au);
 }
 
+size_t mbc_anim_size_shared(const mbc_model *m)
+{
+    size_t n = mbc_anim_size_for(m);
+    return n ? n - (size_t)m->vertex_count * ANIM_NORMAL_BYTES : 0;
+}
+
 /* Cache each AU's rest vector D = V_effect - V_attach (eq 6.3-6.5) from
  * the current rest mesh. */
 static void cache_aus(mbc_anim *a)
@@ -55,7 +61,7 @@ static uint32_t count_max_faces(mbc_anim *a)
     return most;
 }
 
-int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
+static int init_engine(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps, int32_t *nacc_ext)
 {
     uint32_t i;
     mbc_jaw_info jaw;
@@ -63,8 +69,9 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
         return MBC_EINVAL;
     if (m->au_count > MBC_MODEL_MAX_AUS)
         return MBC_ELIMIT;
-    if (size < mbc_anim_size_for(m))
+    if (size < (nacc_ext ? mbc_anim_size_shared(m) : mbc_anim_size_for(m)))
         return MBC_ESMALL;
+    a->nacc_ext = nacc_ext;
     a->model = *m;
     a->fps = fps;
     a->frame = 0;
@@ -102,6 +109,20 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
     cache_aus(a);
     mbc_anim_deform(a);
     return MBC_OK;
+}
+
+int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
+{
+    return init_engine(a, size, m, fps, NULL);
+}
+
+int mbc_anim_init_shared(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps,
+                         void *normal_mem, size_t normal_bytes)
+{
+    if (!normal_mem || ((uintptr_t)normal_mem & 3u) != 0 || !m ||
+        normal_bytes < (size_t)m->vertex_count * ANIM_NORMAL_BYTES)
+        return MBC_EINVAL;
+    return init_engine(a, size, m, fps, (int32_t *)normal_mem);
 }
 
 int mbc_anim_set_rest(mbc_anim *a, const mbc_q16_t *xyz_q16, uint32_t vertex_count)

@@ -6,10 +6,12 @@
 
 #include "mbc/anim.h"
 
-/* Per vertex: normal accumulator xyz (int32 sums of rounded face cross
- * products; the normals, int16 xyz, are written over its start), rest xyz,
- * deformed xyz (int32). */
-#define ANIM_BYTES_PER_VERTEX (3 * 4 + 3 * 4 + 3 * 4)
+/* Per vertex: rest xyz, deformed xyz (int32), then (unless they live in
+ * caller memory, mbc_anim_init_shared) the normal accumulators xyz (int32
+ * sums of rounded face cross products; the normals, int16 xyz, are written
+ * over their start). */
+#define ANIM_NORMAL_BYTES (3 * 4)
+#define ANIM_BYTES_PER_VERTEX (3 * 4 + 3 * 4 + ANIM_NORMAL_BYTES)
 #define ANIM_CHANNELS MBC_POSE_CHANNELS
 
 typedef struct anim_au {
@@ -33,6 +35,8 @@ struct mbc_anim {
     int32_t jaw_au;               /* -1: no jaw */
     uint32_t fps, frame, vertex_count, au_count;
     uint32_t max_faces;           /* most triangles around one vertex (normal sums) */
+    int32_t *nacc_ext;            /* the normal accumulators in caller memory, or NULL
+                                     (then a memcpy of the block is an independent engine) */
     uint32_t rest_return_frames, face_busy_until, resting;
     mbc_face_event face_q[MBC_ANIM_QUEUE_LEN];
     mbc_motion_event motion_q[MBC_ANIM_QUEUE_LEN];
@@ -43,17 +47,21 @@ struct mbc_anim {
                                      then au_count anim_au */
 };
 
-/* The AU states follow the per-vertex arrays (so a model with few AUs
- * needs no room for MBC_MODEL_MAX_AUS of them). */
+/* Layout after the header: rest, deformed positions, the normal
+ * accumulators when they are the engine's own, then the AU states (so a
+ * model with few AUs needs no room for MBC_MODEL_MAX_AUS of them). */
+static inline mbc_q16_t *anim_rest(mbc_anim *a) { return (mbc_q16_t *)(void *)a->vertex_data; }
+static inline mbc_q16_t *anim_pos(mbc_anim *a) { return anim_rest(a) + 3 * a->vertex_count; }
+static inline int32_t *anim_nacc(mbc_anim *a)
+{
+    return a->nacc_ext ? a->nacc_ext : anim_pos(a) + 3 * a->vertex_count;
+}
 static inline anim_au *anim_aus(const mbc_anim *a)
 {
+    size_t per_vertex = a->nacc_ext ? ANIM_BYTES_PER_VERTEX - ANIM_NORMAL_BYTES : ANIM_BYTES_PER_VERTEX;
     return (anim_au *)(void *)((uint8_t *)(void *)((mbc_anim *)a)->vertex_data +
-                               (size_t)a->vertex_count * ANIM_BYTES_PER_VERTEX);
+                               (size_t)a->vertex_count * per_vertex);
 }
-
-static inline int32_t *anim_nacc(mbc_anim *a) { return (int32_t *)(void *)a->vertex_data; }
-static inline mbc_q16_t *anim_rest(mbc_anim *a) { return anim_nacc(a) + 3 * a->vertex_count; }
-static inline mbc_q16_t *anim_pos(mbc_anim *a) { return anim_rest(a) + 3 * a->vertex_count; }
-static inline int16_t *anim_norm(mbc_anim *a) { return (int16_t *)(void *)a->vertex_data; }
+static inline int16_t *anim_norm(mbc_anim *a) { return (int16_t *)(void *)anim_nacc(a); }
 
 #endif

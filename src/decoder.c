@@ -25,6 +25,9 @@ struct mbc_decoder {
     uint8_t has_texture;
     uint8_t new_session;              /* the packet being parsed starts a new session */
     uint8_t shape_generation;
+    uint8_t shape_pending;            /* a complete model update waits for the frame to end */
+    uint8_t normals_valid;            /* the animation engine's normals are in the vertex
+                                         cache (no frame has projected over them) */
     uint32_t shape_have[2];           /* pieces of the current model update received */
     uint32_t shape_count;
     uint32_t shape_iterations;
@@ -56,7 +59,7 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
 {
     size_t nv = m->vertex_count, nt = m->triangle_count;
     part[0] = align8(sizeof(mbc_decoder));
-    part[1] = align8(mbc_anim_size_for(m));
+    part[1] = align8(mbc_anim_size_shared(m));   /* normal sums: in the renderer's vertex cache */
     part[2] = align8(mbc_render_size(c->width, c->band_lines, m->vertex_count, m->triangle_count));
     part[3] = align8(mbc_bs_parser_size());
     part[4] = align8((size_t)c->tex_width * c->tex_height * 2u);
@@ -98,15 +101,23 @@ static int reset_person(mbc_decoder *d)
     uint32_t i;
     size_t scratch;
     int err;
-    if ((err = mbc_anim_init(d->anim, mbc_anim_size_for(&d->model), &d->model,
-                             d->fps)) != MBC_OK)
+    void *normal_mem;
+    size_t normal_bytes;
+    /* the engine's normal sums live in the renderer's vertex cache */
+    if (mbc_render_busy(d->render))
+        mbc_render_abort(d->render);
+    normal_mem = mbc_render_vertex_memory(d->render, &normal_bytes);
+    if ((err = mbc_anim_init_shared(d->anim, mbc_anim_size_shared(&d->model), &d->model, d->fps,
+                                    normal_mem, normal_bytes)) != MBC_OK)
         return err;
+    d->normals_valid = 1;
     d->shape_out_q16 = (mbc_q16_t *)mbc_anim_scratch(d->anim, &scratch);
     for (i = 0; i < 3u * d->model.vertex_count; i++)
         d->shape_ctrl_q16[i] = 0;
     for (i = 0; i < (d->model.vertex_count + 7u) / 8u; i++)
         d->shape_mask[i] = 0;
     d->shape_generation = 0;
+    d->shape_pending = 0;
     d->shape_have[0] = d->shape_have[1] = 0;
     d->shape_count = d->shape_iterations = 0;
     return update_uv(d, mbc_anim_rest(d->anim));
@@ -138,6 +149,20 @@ static void start_session(mbc_decoder *d, const mbc_bs_session *s, uint32_t tick
     }
 }
 
+/* The person's rest mesh (eq 4.1) from the model update's controls, and its
+ * texture coordinates. */
+static void shape_rebuild(mbc_decoder *d)
+{
+    d->shape_pending = 0;
+    if (mbc_bs_shape_build(&d->model, d->shape_ctrl_q16, d->shape_mask, d->shape_iterations,
+                           d->shape_out_q16) == MBC_OK &&
+        mbc_anim_set_rest(d->anim, d->shape_out_q16, d->model.vertex_count) == MBC_OK)
+        (void)update_uv(d, mbc_anim_rest(d->anim));
+    else
+        mbc_anim_deform(d->anim);     /* the positions again (the build's scratch) */
+    d->normals_valid = 1;
+}
+
 /* A piece of a model update: once every piece of its generation is in,
  * rebuild the person's rest mesh (eq 4.1) and its texture coordinates. */
 static void shape_piece(mbc_decoder *d, const mbc_bs_shape_piece *p)
@@ -155,12 +180,12 @@ static void shape_piece(mbc_decoder *d, const mbc_bs_shape_piece *p)
     for (i = 0; i < d->shape_count; i++)
         if (!(d->shape_have[i / 32u] & (1u << (i % 32u))))
             return;
-    if (mbc_bs_shape_build(&d->model, d->shape_ctrl_q16, d->shape_mask, d->shape_iterations,
-                           d->shape_out_q16) == MBC_OK &&
-        mbc_anim_set_rest(d->anim, d->shape_out_q16, d->model.vertex_count) == MBC_OK)
-        (void)update_uv(d, mbc_anim_rest(d->anim));
+    /* the frame being rendered keeps the mesh it started with: the rebuild
+     * (which deforms, in the renderer's vertex cache) waits for advance */
+    if (mbc_render_busy(d->render))
+        d->shape_pending = 1;
     else
-        mbc_anim_deform(d->anim);     /* the positions again (the build's scratch) */
+        shape_rebuild(d);
 }
 
 static void on_item(void *user, const mbc_bs_item *it)
@@ -323,8 +348,15 @@ int mbc_decoder_feed(mbc_decoder *d, const uint8_t *packet, size_t len)
 
 void mbc_decoder_advance(mbc_decoder *d)
 {
+    /* the deformation writes the renderer's vertex cache: a frame still
+     * being rendered ends here */
+    if (mbc_render_busy(d->render))
+        mbc_render_abort(d->render);
+    if (d->shape_pending)
+        shape_rebuild(d);
     mbc_anim_step(d->anim);
     mbc_anim_deform(d->anim);
+    d->normals_valid = 1;
     d->stats.frames++;
 }
 
@@ -387,6 +419,10 @@ int mbc_decoder_render_begin(mbc_decoder *d)
     p.diffuse = 176;
     if ((err = mbc_render_begin(d->render, &p)) != MBC_OK)
         return err;
+    /* the normals of the current state: gone into the vertex cache if this
+     * frame was rendered before (the same positions, computed again) */
+    if (!d->normals_valid)
+        mbc_anim_deform(d->anim);
     mesh.vertex_count = d->model.vertex_count;
     mesh.triangle_count = d->model.triangle_count;
     mesh.pos_q16 = mbc_anim_positions(d->anim);
@@ -398,6 +434,7 @@ int mbc_decoder_render_begin(mbc_decoder *d)
     mesh.tri_flags = d->tri_flags;
     mesh.shade = mbc_model_shades(&d->model);           /* the mouth pocket's shadow */
     err = mbc_render_add_mesh(d->render, &mesh);
+    d->normals_valid = 0;
     return err == MBC_ELIMIT ? MBC_OK : err;
 }
 

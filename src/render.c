@@ -219,9 +219,31 @@ int mbc_render_begin(mbc_render *r, const mbc_render_params *p)
         return MBC_EUNSUPPORTED; /* a mode compiled out (raster_span.c) */
     r->nvert = r->npool = r->ntri = 0;
     r->nmesh = r->nref = r->nptri = 0;
+    r->aborted = 0;
     memset(&r->stats, 0, sizeof(r->stats));
     r->state = R_FRAME;
     return MBC_OK;
+}
+
+void *mbc_render_vertex_memory(mbc_render *r, size_t *bytes)
+{
+    if (!r || !bytes)
+        return NULL;
+    *bytes = ((size_t)r->max_vertices + MBC_RENDER_CLIP_POOL) * sizeof(r_vert);
+    return r->vert;
+}
+
+int mbc_render_busy(const mbc_render *r)
+{
+    return r && ((r->state == R_BANDS && r->band_y < r->height) || (r->state == R_FRAME && r->nmesh > 0));
+}
+
+void mbc_render_abort(mbc_render *r)
+{
+    if (r && r->state != R_IDLE) {
+        r->state = R_IDLE;
+        r->aborted = 1;
+    }
 }
 
 void mbc_render_get_stats(const mbc_render *r, mbc_render_stats *s)

@@ -120,6 +120,10 @@ int mbc_render_band(mbc_render *r)
         r->nactive = 0;
         r->state = R_BANDS;
     } else if (r->state != R_BANDS) {
+        if (r->state == R_IDLE && r->aborted) {
+            r->aborted = 0;
+            return MBC_RENDER_DONE;
+        }
         return MBC_ESTATE;
     }
     if (r->band_y >= r->height) {

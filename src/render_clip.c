@@ -304,6 +304,23 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
     mesh->tbase = r->nref;
     lit_normals = r->lit && m->normal_q14 != NULL;
     lit_given = r->lit && !lit_normals && m->intensity != NULL;
+    /* the light first: a mesh's normals may lie in the vertex cache the
+     * projection then writes (mbc_render_vertex_memory) */
+    if (lit_normals && m->shade) {
+        /* the vertex's shade scales its light: (l s + 127) / 255, exact for s = 255 */
+        for (i = 0; i < nv; i++)
+            r->vlight[base + i] = (uint8_t)(((uint32_t)light_vertex(&r->params, m->normal_q14 + 3 * i) * m->shade[i] +
+                                             127u) / 255u);
+    } else if (lit_normals) {
+        for (i = 0; i < nv; i++)
+            r->vlight[base + i] = light_vertex(&r->params, m->normal_q14 + 3 * i);
+    } else if (lit_given) {
+        for (i = 0; i < nv; i++)
+            r->vlight[base + i] = m->intensity[i];
+    } else {
+        for (i = 0; i < nv; i++)
+            r->vlight[base + i] = 255;
+    }
     {
         /* the projection of r_project_vertex, with the constants in locals */
         const int64_t dq = (int64_t)r->cam.near_q16 << 30, zn = r->cam.near_q16, zf = r->cam.far_q16;
@@ -335,21 +352,6 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
             }
             r_project_vertex(r, base + i, p);
         }
-    }
-    if (lit_normals && m->shade) {
-        /* the vertex's shade scales its light: (l s + 127) / 255, exact for s = 255 */
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = (uint8_t)(((uint32_t)light_vertex(&r->params, m->normal_q14 + 3 * i) * m->shade[i] +
-                                             127u) / 255u);
-    } else if (lit_normals) {
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = light_vertex(&r->params, m->normal_q14 + 3 * i);
-    } else if (lit_given) {
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = m->intensity[i];
-    } else {
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = 255;
     }
     ntri0 = r->ntri;
     npool0 = r->npool;

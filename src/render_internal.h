@@ -78,6 +78,7 @@ struct mbc_render {
     mbc_render_params params;
     mbc_texture tex;
     uint8_t state;
+    uint8_t aborted;            /* mbc_render_abort ended the frame: the next band call says DONE */
     uint8_t textured, lit, sort_shift;
     void (*rows)(const struct mbc_render *r, const struct r_tctx *t, struct r_edge *left,
                  struct r_edge *right, int32_t ra, int32_t rb);

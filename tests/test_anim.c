@@ -978,6 +978,64 @@ static void check_state_transfer(const char *file)
 static void test_state_transfer_octa(void **state) { (void)state; check_state_transfer("octa.mbm"); }
 static void test_state_transfer_head(void **state) { (void)state; check_state_transfer("generic_head.mbm"); }
 
+/* The normal sums in caller memory (mbc_anim_init_shared): a smaller state,
+ * the same positions and normals through a run of events and a person's
+ * rest mesh; the normals live in that memory; bad memory is refused. */
+static void test_shared_normals(void **state)
+{
+    fixture f;
+    mbc_anim *a, *b;
+    size_t nb;
+    int32_t *mem;
+    mbc_q16_t *rest;
+    uint32_t i;
+    int k;
+    (void)state;
+    if (!open_or_skip(&f, "generic_head.mbm", 25)) {
+        skip();
+        return;
+    }
+    nb = 12u * f.m.vertex_count;
+    assert_int_equal(mbc_anim_size_shared(&f.m), mbc_anim_size_for(&f.m) - nb);
+    assert_int_equal(mbc_anim_size_shared(NULL), 0);
+    a = fresh(&f);
+    b = scratch(mbc_anim_size_shared(&f.m));
+    mem = scratch(nb + 4);
+    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, NULL, nb), MBC_EINVAL);
+    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, mem, nb - 1), MBC_EINVAL);
+    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, (uint8_t *)mem + 2, nb),
+                     MBC_EINVAL);
+    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m) - 1, &f.m, 25, mem, nb), MBC_ESMALL);
+    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, mem, nb), MBC_OK);
+    assert_ptr_equal(mbc_anim_normals_q14(b), (const int16_t *)(void *)mem);
+    for (k = 0; k < 80; k++) {
+        if (k % 8 == 0) {
+            uint32_t au = rnd() % f.m.au_count;
+            mbc_face_event e = au_event(au, rnd_range(au_min(&f.m, au), au_max(&f.m, au)), (uint32_t)k * 40u,
+                                        150, HOLD_FOREVER);
+            assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
+            assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
+        }
+        if (k == 40) {
+            /* a person's rest mesh */
+            rest = scratch(nb);
+            for (i = 0; i < 3u * f.m.vertex_count; i++)
+                rest[i] = mbc_anim_rest(a)[i] + (mbc_q16_t)((i * 37u) % 1500u) - 750;
+            assert_int_equal(mbc_anim_set_rest(a, rest, f.m.vertex_count), MBC_OK);
+            assert_int_equal(mbc_anim_set_rest(b, rest, f.m.vertex_count), MBC_OK);
+        }
+        mbc_anim_step(a);
+        mbc_anim_step(b);
+        mbc_anim_deform(a);
+        memset(mem, 0xA5, nb);        /* whatever the lender left there */
+        mbc_anim_deform(b);
+        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), nb);
+        assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
+        assert_memory_equal(mbc_anim_rest(a), mbc_anim_rest(b), nb);
+    }
+    fixture_close(&f);
+}
+
 /* The scratch the engine lends for building a rest mesh (the decoder builds
  * the person's there): big enough, aligned, inside the state; anything
  * written into it changes nothing the next deformation computes, and a
@@ -1399,6 +1457,7 @@ int main(void)
         cmocka_unit_test_teardown(test_timing, teardown),
         cmocka_unit_test_teardown(test_symmetry_head, teardown),
         cmocka_unit_test_teardown(test_scratch, teardown),
+        cmocka_unit_test_teardown(test_shared_normals, teardown),
         cmocka_unit_test_teardown(test_state_transfer_octa, teardown),
         cmocka_unit_test_teardown(test_state_transfer_head, teardown),
         cmocka_unit_test_teardown(test_set_rest_octa, teardown),

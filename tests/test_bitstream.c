@@ -489,6 +489,128 @@ static void test_sender_restart(void **state)
     tmodel_free(&tm);
 }
 
+/* ---- a frame in progress while the mesh changes ------------------------------------- */
+
+#define MF_W 64
+#define MF_H 48
+typedef struct mf_dec {
+    void *mem;
+    mbc_decoder *d;
+    uint16_t frame[MF_W * MF_H];
+} mf_dec;
+
+static void mf_open(mf_dec *x, const mbc_model *m)
+{
+    mbc_decoder_config cfg = { MF_W, MF_H, 8, MBC_PIX_RGB565, 0, 0, 0, 0 };
+    size_t size = mbc_decoder_size(m, &cfg);
+    x->mem = malloc(size);
+    assert_non_null(x->mem);
+    assert_int_equal(mbc_decoder_init(&x->d, x->mem, size, m, &cfg), MBC_OK);
+    /* a whole-frame buffer drawn band by band (6 bands of 8 lines) */
+    assert_int_equal(mbc_decoder_set_output(x->d, x->frame, NULL, MF_W * 2, 1, NULL, NULL), MBC_OK);
+}
+
+static void mf_feed(mf_dec *x, const tstream *s, int from, int to)
+{
+    int i;
+    for (i = from; i < to; i++)
+        assert_int_equal(mbc_decoder_feed(x->d, s->buf + s->off[i], s->plen[i]), MBC_OK);
+}
+
+/* The animation engine deforms into the renderer's vertex cache (its
+ * normal sums), so the decoder keeps a frame in progress from seeing a
+ * mesh change: a model update completed between the bands takes effect at
+ * the next advance, an advance during the bands ends the frame, and
+ * rendering the same state again gives the same picture. */
+static void test_mesh_changes_during_a_frame(void **state)
+{
+    tmodel tm;
+    tstream *s = ts_new();
+    mbc_bsw_config c;
+    mbc_bsw *w;
+    mbc_face_event e;
+    mf_dec a, b, cc;
+    mbc_render *r;
+    uint16_t *vert;
+    mbc_q16_t (*disp)[3];
+    uint32_t v, n = 0, k;
+    (void)state;
+    if (tmodel_load(&tm, "generic_head.mbm") != 0) {
+        printf("    generic_head.mbm absent: skipped\n");
+        skip();
+    }
+    vert = malloc(tm.m.vertex_count * sizeof(*vert));
+    disp = malloc(tm.m.vertex_count * sizeof(*disp));
+    assert_true(vert && disp);
+    for (v = 0; v < tm.m.vertex_count; v += 5, n++) {
+        vert[n] = (uint16_t)v;
+        for (k = 0; k < 3; k++)
+            disp[n][k] = (mbc_q16_t)(k == 0 ? 9000 : 3000);   /* the head widened, shifted */
+    }
+    mbc_bsw_default_config(&c, &tm.m);
+    c.carousel = 0;
+    w = mbc_bsw_new(&c, ts_out, s);
+    assert_non_null(w);
+    memset(&e, 0, sizeof e);
+    e.kind = MBC_FACE_AU;
+    e.index = 0;
+    e.value_q16 = 40 * 65536;
+    assert_int_equal(mbc_bsw_face(w, &e), MBC_OK);
+    assert_int_equal(mbc_bsw_flush(w), MBC_OK);               /* packet 0: session + the AU */
+    assert_int_equal(s->n, 1);
+    assert_int_equal(mbc_bsw_set_shape(w, vert, (const mbc_q16_t(*)[3])disp, n, 4, 4), MBC_OK);
+    assert_true(mbc_bsw_send_pieces(w, 0, 1000) > 0);         /* packets 1..: the model update */
+    mbc_bsw_free(w);
+    mf_open(&a, &tm.m);
+    mf_open(&b, &tm.m);
+    mf_open(&cc, &tm.m);
+    mf_feed(&a, s, 0, 1);
+    mf_feed(&b, s, 0, 1);
+    mf_feed(&cc, s, 0, s->n);
+    /* frame 1 of a: the update arrives after two bands */
+    mbc_decoder_advance(a.d);
+    r = mbc_decoder_renderer(a.d);
+    assert_int_equal(mbc_decoder_render_begin(a.d), MBC_OK);
+    assert_int_equal(mbc_render_band(r), MBC_OK);
+    assert_int_equal(mbc_render_band(r), MBC_OK);
+    mf_feed(&a, s, 1, s->n);
+    while ((k = (uint32_t)mbc_render_band(r)) != MBC_RENDER_DONE)
+        assert_int_equal(k, MBC_OK);
+    /* ... is b's frame 1, which never saw the update */
+    mbc_decoder_advance(b.d);
+    assert_int_equal(mbc_decoder_render(b.d), MBC_OK);
+    assert_memory_equal(a.frame, b.frame, sizeof a.frame);
+    /* frame 2 of a has it, as c's (fed everything up front) */
+    mbc_decoder_advance(a.d);
+    assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
+    mbc_decoder_advance(cc.d);
+    mbc_decoder_advance(cc.d);
+    assert_int_equal(mbc_decoder_render(cc.d), MBC_OK);
+    assert_memory_equal(a.frame, cc.frame, sizeof a.frame);
+    assert_true(memcmp(a.frame, b.frame, sizeof a.frame) != 0);   /* the update shows */
+    /* the same state rendered again: the same picture (the normals the
+     * first render projected over are computed again) */
+    memset(a.frame, 0, sizeof a.frame);
+    assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
+    assert_memory_equal(a.frame, cc.frame, sizeof a.frame);
+    /* an advance during the bands ends the frame; the next one is whole */
+    assert_int_equal(mbc_decoder_render_begin(a.d), MBC_OK);
+    assert_int_equal(mbc_render_band(r), MBC_OK);
+    mbc_decoder_advance(a.d);
+    assert_int_equal(mbc_render_band(r), MBC_RENDER_DONE);
+    assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
+    mbc_decoder_advance(cc.d);
+    assert_int_equal(mbc_decoder_render(cc.d), MBC_OK);
+    assert_memory_equal(a.frame, cc.frame, sizeof a.frame);
+    free(a.mem);
+    free(b.mem);
+    free(cc.mem);
+    free(vert);
+    free(disp);
+    ts_free(s);
+    tmodel_free(&tm);
+}
+
 /* Dropped packets: every later packet still decodes, reports the gap, and
  * gives exactly the events it gave the lossless receiver. */
 static void test_loss(void **state)
@@ -1107,6 +1229,7 @@ int main(void)
         cmocka_unit_test(test_texture),
         cmocka_unit_test(test_golden_vectors),
         cmocka_unit_test(test_sender_restart),
+        cmocka_unit_test(test_mesh_changes_during_a_frame),
         cmocka_unit_test(test_crashers_replay),
         cmocka_unit_test(test_mutations),
         cmocka_unit_test(test_bits_per_event),

@@ -23,6 +23,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "anim_internal.h"
 #include "bs_testlib.h"
 #include "corrupt.h"
 #include "mbc/anim.h"
@@ -392,13 +393,29 @@ static uint32_t frame_crc32(const void *p, size_t n)
 }
 
 
-/* Checksum of the decoder's animation state (the whole engine block:
- * AU state, queues, pose, deformed mesh) and of its statistics other than
- * the rejection count and last error. */
+/* Checksum of an animation engine's whole block (AU state, queues, pose,
+ * rest and deformed mesh) but its pointer to the normal sums, which live
+ * in the decoder's renderer (mbc_anim_init_shared) and differ between
+ * decoders. */
+static uint32_t anim_sum(const mbc_anim *a, const mbc_model *m)
+{
+    size_t n = mbc_anim_size_shared(m);
+    mbc_anim *copy = malloc(n);
+    uint32_t c;
+    assert_non_null(copy);
+    memcpy(copy, a, n);
+    copy->nacc_ext = NULL;
+    c = frame_crc32(copy, n);
+    free(copy);
+    return c;
+}
+
+/* Checksum of the decoder's animation state (anim_sum) and of its
+ * statistics other than the rejection count and last error. */
 static uint32_t state_sum(const dec *x, const mbc_model *m)
 {
     mbc_decoder_stats st;
-    uint32_t c = frame_crc32(mbc_decoder_anim(x->d), mbc_anim_size_for(m));
+    uint32_t c = anim_sum(mbc_decoder_anim(x->d), m);
     mbc_decoder_get_stats(x->d, &st);
     c ^= frame_crc32(&st.packets, sizeof st.packets) * 3u;
     c ^= frame_crc32(&st.lost, sizeof st.lost) * 5u;
@@ -531,8 +548,7 @@ static void rejects_change_nothing(const char *model)
         mbc_decoder_advance(b.d);
         assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
         assert_int_equal(mbc_decoder_render(b.d), MBC_OK);
-        assert_memory_equal(mbc_decoder_anim(a.d), mbc_decoder_anim(b.d),
-                            mbc_anim_size_for(&tm.m));
+        assert_int_equal(anim_sum(mbc_decoder_anim(a.d), &tm.m), anim_sum(mbc_decoder_anim(b.d), &tm.m));
         assert_memory_equal(a.frame, b.frame, sizeof a.frame);
     }
     printf("    %s: %d junk packets rejected (%d distinct codes:", model, rejected, distinct);

@@ -81,10 +81,14 @@ int mbc_decoder_set_output(mbc_decoder *d, void *buf0, void *buf1, size_t stride
  * MBC_ESTATE (no output set, or a band buffer stays busy). */
 int mbc_decoder_render(mbc_decoder *d);
 /* Asynchronous displays: start the frame, then call mbc_render_band() on
- * mbc_decoder_renderer(d) until it returns MBC_RENDER_DONE. The bands read
- * the person's texture coordinates: a packet fed between them that
- * completes a model update changes those of the frame's remaining bands
- * (feed between frames, as the typical loop does, to avoid it). */
+ * mbc_decoder_renderer(d) until it returns MBC_RENDER_DONE. Packets may be
+ * fed between the bands: a model update they complete takes effect at the
+ * next mbc_decoder_advance (the frame keeps the mesh it started with);
+ * a new session, or mbc_decoder_advance itself, ends a frame that is still
+ * being rendered (its remaining bands are not drawn: the animation engine
+ * deforms into the renderer's vertex cache, see docs/porting.md). Deforming
+ * through mbc_decoder_anim() during a frame is not allowed for the same
+ * reason. Rendering the same state twice is fine (it deforms again). */
 int mbc_decoder_render_begin(mbc_decoder *d);
 mbc_render *mbc_decoder_renderer(mbc_decoder *d);
 void mbc_decoder_get_stats(const mbc_decoder *d, mbc_decoder_stats *s);

@@ -225,6 +225,21 @@ void mbc_render_band_done(mbc_render *r, unsigned buf);
  * mbc_render_band() with an asynchronous display). */
 int mbc_render_frame(mbc_render *r);
 
+/* The vertex cache (*bytes: 12 a vertex slot). It holds nothing while
+ * mbc_render_busy() is 0: from a frame's last band (or mbc_render_abort)
+ * until the next mbc_render_add_mesh, which reads the mesh's normals
+ * before it writes the cache, so the first mesh's normals may lie in it.
+ * A caller may keep such per-frame data there (the decoder the animation
+ * engine's normal sums: mbc_anim_init_shared). */
+void *mbc_render_vertex_memory(mbc_render *r, size_t *bytes);
+/* 1 while a frame's vertices are in the cache: a mesh was added and the
+ * frame's last band is not rendered yet. */
+int mbc_render_busy(const mbc_render *r);
+/* End the frame being built or rendered: its remaining bands are not drawn
+ * (the next mbc_render_band returns MBC_RENDER_DONE), the band buffers the
+ * display holds stay its own until mbc_render_band_done. */
+void mbc_render_abort(mbc_render *r);
+
 /* Counters of the current frame. */
 typedef struct mbc_render_stats {
     uint32_t vertices;        /* vertices projected */

@@ -22,9 +22,9 @@
  * fails if the block is too small or more than FW_DECODER_SLACK too big, so
  * the RAM figure stays the decoder's. */
 #if UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES 122008u
+#define FW_DECODER_BYTES 116304u
 #else
-#define FW_DECODER_BYTES 121680u
+#define FW_DECODER_BYTES 115992u
 #endif
 #define FW_DECODER_SLACK 64u
 #define FW_TAIL_FRAMES 12
