@@ -39,12 +39,18 @@ def run_qemu(board: str, elf: str) -> str:
 
 
 def core_flash_bytes(map_path: str) -> int:
-    """Bytes of .text/.rodata the receiver core contributes (objects under core/)."""
+    """Bytes of .text/.rodata the receiver core contributes (objects under core/) to the
+    image: input sections the link kept (the map's "Discarded input sections", which
+    --gc-sections removed, come before "Linker script and memory map" and do not count)."""
     total, section = 0, None
     pending = None
+    in_map = False
     with open(map_path) as f:
         for line in f:
             s = line.rstrip("\n")
+            if not in_map:
+                in_map = s.startswith("Linker script and memory map")
+                continue
             m = re.match(r"^ (\.(?:text|rodata)[^\s]*)(?:\s+0x([0-9a-f]+)\s+0x([0-9a-f]+)\s+(\S+))?$", s)
             if m:
                 if m.group(2):
