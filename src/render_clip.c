@@ -38,7 +38,7 @@ static uint8_t outcode(const mbc_render *r, int64_t x, int64_t y, int64_t z)
 /* Eq 3.4 for a point inside all planes (D <= z <= F, inside the guard band). */
 static void project(const mbc_render *r, r_vert *v, int64_t x, int64_t y, int64_t z)
 {
-    int64_t w = (((int64_t)r->cam.near_q16 << 30) + z / 2) / z;  /* D / z_E, Q30 */
+    int64_t w = mbc_sdiv64(((int64_t)r->cam.near_q16 << 30) + z / 2, z);  /* D / z_E, Q30 */
     int64_t a = (x * w) >> 22;                                     /* x_E w, Q24 */
     int64_t b = (y * w) >> 22;
 
@@ -47,28 +47,14 @@ static void project(const mbc_render *r, r_vert *v, int64_t x, int64_t y, int64_
     v->y_q8 = (int32_t)((int64_t)r->height * 128 - ((b * r->my_q16 + ((int64_t)1 << 31)) >> 32));
 }
 
-void r_project_vertex(mbc_render *r, uint32_t slot, const mbc_q16_t p[3])
+/* A vertex the fast projection of mbc_render_add_mesh did not take (outside
+ * the near/far planes, or outside the guard band there): its outcode, and
+ * its projection if it is inside all planes after all (a rounding). */
+static void project_slow(mbc_render *r, uint32_t slot, const mbc_q16_t p[3])
 {
-    int64_t x = p[0], y = p[1], z = p[2];
-
-    if (z >= r->cam.near_q16 && z <= r->cam.far_q16) {
-        /* fast path: project, then test the guard band in screen space
-         * (the same planes as outcode() up to the rounding of a pixel/256) */
-        r_vert *v = &r->vert[slot];
-        int64_t w = (((int64_t)r->cam.near_q16 << 30) + z / 2) / z; /* D / z_E, Q30 */
-        int64_t xo = (((x * w) >> 22) * r->mx_q16 + ((int64_t)1 << 31)) >> 32;
-        int64_t yo = (((y * w) >> 22) * r->my_q16 + ((int64_t)1 << 31)) >> 32;
-        if (xo <= r->gxo_q8 && xo >= -r->gxo_q8 && yo <= r->gyo_q8 && yo >= -r->gyo_q8) {
-            v->w_q30 = (uint32_t)w;
-            v->x_q8 = (int32_t)((int64_t)r->width * 128 + xo);
-            v->y_q8 = (int32_t)((int64_t)r->height * 128 - yo);
-            r->vclip[slot] = 0;
-            return;
-        }
-    }
-    r->vclip[slot] = outcode(r, x, y, z);
-    if (r->vclip[slot] == 0) /* inside by the planes, outside by a rounding */
-        project(r, &r->vert[slot], x, y, z);
+    r->vclip[slot] = outcode(r, p[0], p[1], p[2]);
+    if (r->vclip[slot] == 0)
+        project(r, &r->vert[slot], p[0], p[1], p[2]);
 }
 
 static uint8_t light_vertex(const mbc_render_params *p, const int16_t n[3])
@@ -322,7 +308,8 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
             r->vlight[base + i] = 255;
     }
     {
-        /* the projection of r_project_vertex, with the constants in locals */
+        /* eq 3.4 (project()) for the vertices inside the near and far planes and
+         * the guard band, with the constants in locals; project_slow the rest */
         const int64_t dq = (int64_t)r->cam.near_q16 << 30, zn = r->cam.near_q16, zf = r->cam.far_q16;
         const int64_t mx = r->mx_q16, my = r->my_q16, gxo = r->gxo_q8, gyo = r->gyo_q8;
         const int32_t cx = (int32_t)r->width * 128, cy = (int32_t)r->height * 128;
@@ -350,7 +337,7 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
                     continue;
                 }
             }
-            r_project_vertex(r, base + i, p);
+            project_slow(r, base + i, p);
         }
     }
     ntri0 = r->ntri;

@@ -241,8 +241,6 @@ R_PIX_INLINE uint16_t r_888_to_565(uint32_t r, uint32_t g, uint32_t b)
 }
 
 /* ---- Functions between files --------------------------------------------- */
-/* render_clip.c: project a mesh vertex into the cache (outcode in vclip). */
-void r_project_vertex(mbc_render *r, uint32_t slot, const mbc_q16_t p[3]);
 /* render_clip.c: clip a triangle whose corners are outside some plane and
  * store the fan. eye: 3 positions; u (with seam/pole applied), v, light. */
 void r_clip_triangle(mbc_render *r, const mbc_q16_t eye[3][3], const int32_t u[3],
