@@ -3,6 +3,7 @@
  * decodes and checks everything and changes nothing; only when it succeeds
  * does pass 2 decode again, emit the items and write texture / shape data.
  * Decoding is deterministic, so pass 2 sees exactly what pass 1 checked. */
+#include <stddef.h>
 #include <string.h>
 
 #include "mbc/bitstream.h"
@@ -27,7 +28,7 @@ struct mbc_bs_parser {
     int16_t shape_gen, tex_gen;         /* -1: nothing yet */
     uint64_t shape_have;                /* bit per piece */
     uint32_t tex_count;
-    uint8_t tex_have[(MBC_BS_TEX_MAX_PIECES + 7) / 8];
+    uint32_t tex_cap;                   /* pieces tex_have can track (the block's size) */
     /* working memory of one packet (kept here, not on the stack) */
     mbc_bs_session pk_sess;
     bs_limits pk_lim;
@@ -35,7 +36,11 @@ struct mbc_bs_parser {
     bs_rdio rdio;
     mbc_bs_item item;
     int32_t rec[16][3];
+    uint8_t tex_have[1];                /* bit per texture piece: tex_cap bits follow */
 };
+
+#define PARSER_FIXED offsetof(mbc_bs_parser, tex_have)
+#define TEX_HAVE_BYTES(p) (((p)->tex_cap + 7u) / 8u)
 
 /* One run over a payload: with apply == 0 (pass 1) it only checks. */
 typedef struct run_ctx {
@@ -46,18 +51,31 @@ typedef struct run_ctx {
     uint32_t controls;                  /* shape controls so far (limit per packet) */
 } run_ctx;
 
+size_t mbc_bs_parser_size_tex(unsigned tex_width, unsigned tex_height)
+{
+    size_t pieces;
+    if (tex_width > MBC_BS_TEX_MAX_W || tex_height > MBC_BS_TEX_MAX_H)
+        return 0;
+    pieces = bs_tex_piece_total(tex_width, tex_height);
+    return (PARSER_FIXED + (pieces + 7u) / 8u + 3u) & ~(size_t)3u;
+}
+
 size_t mbc_bs_parser_size(void)
 {
-    return sizeof(mbc_bs_parser);
+    return mbc_bs_parser_size_tex(MBC_BS_TEX_MAX_W, MBC_BS_TEX_MAX_H);
 }
 
 int mbc_bs_parser_init(mbc_bs_parser *p, size_t size, const mbc_model *m)
 {
+    size_t cap;
     if (!p || !m || !m->base)
         return MBC_EINVAL;
-    if (size < sizeof(*p))
+    if (size < mbc_bs_parser_size_tex(0, 0))
         return MBC_ESMALL;
-    memset(p, 0, sizeof(*p));
+    cap = (size - PARSER_FIXED) * 8u;
+    memset(p, 0, PARSER_FIXED);
+    p->tex_cap = (uint32_t)(cap < MBC_BS_TEX_MAX_PIECES ? cap : MBC_BS_TEX_MAX_PIECES);
+    memset(p->tex_have, 0, TEX_HAVE_BYTES(p));
     p->magic = PARSER_MAGIC;
     p->model = *m;
     p->shape_gen = p->tex_gen = -1;
@@ -220,9 +238,12 @@ static int do_texture(run_ctx *r)
     int apply = 0;
     TRY(bs_seg_texture(&p->rdio.io, &p->coder, r->lim, &t));
     bs_tex_piece_geom(r->s->tex_width, r->s->tex_height, t.piece, &g);
-    if (k && k->texture && k->tex_width == r->s->tex_width && k->tex_height == r->s->tex_height) {
+    /* pieces are applied into a texture of the session's size whose pieces
+     * this parser can track (else they are checked only) */
+    if (k && k->texture && k->tex_width == r->s->tex_width && k->tex_height == r->s->tex_height &&
+        r->lim->tex_pieces <= p->tex_cap) {
         if ((int32_t)t.gen != p->tex_gen) {
-            memset(p->tex_have, 0, sizeof(p->tex_have));
+            memset(p->tex_have, 0, TEX_HAVE_BYTES(p));
             p->tex_gen = (int16_t)t.gen;
             p->tex_count = 0;
         }
@@ -338,7 +359,7 @@ int mbc_bs_parse_packet(mbc_bs_parser *p, const uint8_t *data, size_t len, const
         p->shape_gen = p->tex_gen = -1;
         p->shape_have = 0;
         p->tex_count = 0;
-        memset(p->tex_have, 0, sizeof(p->tex_have));
+        memset(p->tex_have, 0, TEX_HAVE_BYTES(p));
     }
     p->lim = p->pk_lim;
     p->have_seq = 1;

@@ -61,7 +61,7 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
     part[0] = align8(sizeof(mbc_decoder));
     part[1] = align8(mbc_anim_size_shared(m));   /* normal sums: in the renderer's vertex cache */
     part[2] = align8(mbc_render_size(c->width, c->band_lines, m->vertex_count, m->triangle_count));
-    part[3] = align8(mbc_bs_parser_size());
+    part[3] = align8(mbc_bs_parser_size_tex(c->tex_width, c->tex_height));
     part[4] = align8((size_t)c->tex_width * c->tex_height * 2u);
     part[5] = align8(nv * 2u * 2u);
     part[6] = align8(nt);

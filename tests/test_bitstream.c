@@ -851,10 +851,12 @@ static void texture_case(const tmodel *tm, uint32_t W, uint32_t H, uint32_t max_
     tstream *s = ts_new();
     mbc_bsw_config c;
     mbc_bsw *w;
-    mbc_bs_parser *p = tparser_new(&tm->m);
+    mbc_bs_parser *p = malloc(mbc_bs_parser_size_tex(W, H));   /* room for exactly this texture */
     mbc_bs_sink sink;
     uint32_t total = bs_tex_piece_total(W, H), layer0 = (W / 32) * (H / 32);
     int i, sent, dropped = 0;
+    assert_non_null(p);
+    assert_int_equal(mbc_bs_parser_init(p, mbc_bs_parser_size_tex(W, H), &tm->m), MBC_OK);
     make_image(rgb, W, H, W + H + step);
     mbc_bsw_default_config(&c, &tm->m);
     c.max_packet = max_packet;
@@ -906,6 +908,23 @@ static void texture_case(const tmodel *tm, uint32_t W, uint32_t H, uint32_t max_
         assert_int_equal(mbc_bs_parser_tex_pieces(p), total);
         /* bit exact: the receiver holds exactly what the writer's mirror holds */
         assert_memory_equal(tex, mirror, W * H * 2);
+    }
+    if (!lossy) {
+        /* a parser with room for a smaller texture's pieces only: every
+         * packet still checks out, no piece is applied */
+        size_t n = mbc_bs_parser_size_tex(W / 2, H / 2);
+        mbc_bs_parser *q = malloc(n);
+        uint16_t *untouched = calloc(W * H, 2);
+        assert_true(q && untouched && n < mbc_bs_parser_size_tex(W, H));
+        assert_int_equal(mbc_bs_parser_init(q, n, &tm->m), MBC_OK);
+        sink.texture = untouched;
+        for (i = 0; i < s->n; i++)
+            assert_int_equal(tparse(q, s, i, &sink), MBC_OK);
+        assert_int_equal(mbc_bs_parser_tex_pieces(q), 0);
+        for (i = 0; i < (int)(W * H); i++)
+            assert_int_equal(untouched[i], 0);
+        free(q);
+        free(untouched);
     }
     mbc_bsw_free(w);
     free(p);

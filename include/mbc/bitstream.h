@@ -145,10 +145,16 @@ typedef struct mbc_bs_sink {
 
 typedef struct mbc_bs_parser mbc_bs_parser; /* opaque */
 
-/* Bytes of parser state. */
+/* Bytes of parser state for textures of up to tex_width x tex_height
+ * texels (the texture-piece bitmap, one bit a piece, is most of what
+ * depends on it; 0 beyond MBC_BS_TEX_MAX_W x MBC_BS_TEX_MAX_H), and for
+ * the largest texture. */
+size_t mbc_bs_parser_size_tex(unsigned tex_width, unsigned tex_height);
 size_t mbc_bs_parser_size(void);
 /* Set up a parser in caller memory (aligned for uint32_t) for model m,
- * which must stay loaded. Errors: MBC_EINVAL, MBC_ESMALL. */
+ * which must stay loaded. The size sets the texture pieces it can track:
+ * the pieces of a session texture with more are checked and not applied
+ * (sink.texture is left alone). Errors: MBC_EINVAL, MBC_ESMALL. */
 int mbc_bs_parser_init(mbc_bs_parser *p, size_t size, const mbc_model *m);
 /* Parse one packet of exactly len bytes. Returns MBC_OK (the packet was
  * applied: items emitted, sink data written) or a negative code, and then

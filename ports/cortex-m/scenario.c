@@ -22,9 +22,9 @@
  * fails if the block is too small or more than FW_DECODER_SLACK too big, so
  * the RAM figure stays the decoder's. */
 #if UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES 116304u
+#define FW_DECODER_BYTES 115280u
 #else
-#define FW_DECODER_BYTES 115992u
+#define FW_DECODER_BYTES 114976u
 #endif
 #define FW_DECODER_SLACK 64u
 #define FW_TAIL_FRAMES 12
