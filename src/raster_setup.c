@@ -184,7 +184,20 @@ static inline void area_rcp(r_geo *g)
  * signed multiply and shift. */
 R_ALWAYS_INLINE int64_t grad_rcp(const r_geo *g, int64_t n)
 {
+#if MBC_DIV64_USE_SOFT
+    /* the same value from 32-bit words (11 <= e <= 62): the product from one
+     * 32x32->64 and one 32x32 multiply (|n| < 2^39, so its high word is the
+     * low word's carry plus n_hi rcp), the arithmetic shift in halves */
+    const uint64_t p = (uint64_t)(uint32_t)n * (uint32_t)g->rcp;
+    const uint32_t lo = (uint32_t)p;
+    const int32_t hi = (int32_t)((uint32_t)(p >> 32) + (uint32_t)(int32_t)(n >> 32) * (uint32_t)g->rcp);
+    const int e = g->e;
+    if (e < 32)
+        return (int64_t)(((uint64_t)(uint32_t)(hi >> e) << 32) | ((lo >> e) | ((uint32_t)hi << 1 << (31 - e))));
+    return (int64_t)(hi >> (e - 32));
+#else
     return (n * g->rcp) >> g->e;
+#endif
 }
 
 /* Gradients of the plane through the attribute values of the sorted
