@@ -312,7 +312,8 @@ int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], in
     return 1;
 }
 
-int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band)
+int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, const r_cont *in,
+                      r_cont *out)
 {
     const r_vert *vt = r->vert;
     int i0, i1, i2, k0 = 0, k1 = 1, k2 = 2, tmp;
@@ -325,10 +326,30 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band)
     r_tctx c;
     r_geo g;
     r_edge el, es;
-    int keep, mid_left;
+    int keep, mid_left, lower, setup = 0;
     int64_t pzx; /* the depth's x gradient, e16 (for w_x) */
     int32_t y0, y1, y2, ty;
 
+    if (in && in->ref == ref) {
+        /* it continues from the band above: its planes and edges as they were
+         * there, the edges one row on (the values whole-frame mode steps to) */
+        c = in->c;
+        el = in->el;
+        es = in->es;
+        midl = in->midl;
+        bot = in->bot;
+        mid_left = in->mid_left;
+        lower = in->lower;
+        i1 = in->i1;
+        i2 = in->i2;
+        ra = band->y0;
+        rb = bot < band->y1 - 1 ? bot : band->y1 - 1;
+        keep = bot >= band->y1;
+        el.x += el.dx;
+        if (ra <= midl || lower)
+            es.x += es.dx;
+        goto rows;
+    }
     t = tri_slots(r, ref, &mesh, &vbase);
     i0 = (int)(vbase + t[0]);
     i1 = (int)(vbase + t[1]);
@@ -346,14 +367,14 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band)
     bot = (y2 - R_HALF) >> R_SUB;
     keep = bot >= band->y1;
     if (top >= band->y1 || bot < band->y0)
-        return keep;                           /* no row in this band */
+        goto none;                             /* no row in this band */
     s0 = &vt[i0];
     s1 = &vt[i1];
     s2 = &vt[i2];
     ra = top > band->y0 ? top : band->y0;
     rb = bot < band->y1 - 1 ? bot : band->y1 - 1;
     if (ra > rb)
-        return keep;
+        goto none;
     g.x0 = s0->x_q8;
     g.y0 = s0->y_q8;
     c.c0 = g.x0 >> R_SUB;
@@ -367,7 +388,7 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band)
     g.area2 = (int64_t)g.dx1 * g.dy2 - (int64_t)g.dx2 * g.dy1;
     g.sat = 0;
     if (g.area2 == 0)
-        return keep;
+        goto none;
     mid_left = g.area2 < 0; /* middle corner left of the long edge */
     if (mid_left) {
         /* keep the divisor positive: negate the differences instead */
@@ -377,6 +398,7 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band)
         g.dx2 = -g.dx2;
         g.dy2 = -g.dy2;
     }
+    setup = R_SET_UP;
     g.big = g.area2 >= (1 << 11);
     if (g.big)
         area_rcp(&g);
@@ -485,30 +507,56 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band)
         c.ly_q16 = 0;
         c.dl_q16 = 0;
     }
+    /* the long edge v0-v2 and the short edges v0-v1 (upper part), v1-v2 */
+    edge_init(&el, s0->x_q8, s0->y_q8, s2->x_q8, s2->y_q8, ra);
+    lower = 0;
+    if (ra <= midl)
+        edge_init(&es, s0->x_q8, s0->y_q8, s1->x_q8, s1->y_q8, ra);
+
+rows:
     c.stride = band->stride;
     c.zrow = band->zb + (size_t)(ra - band->y0) * r->width;
     c.prow = band->pix + (size_t)(ra - band->y0) * band->stride;
-
-    /* the long edge v0-v2 and the short edges v0-v1, v1-v2 */
-    edge_init(&el, s0->x_q8, s0->y_q8, s2->x_q8, s2->y_q8, ra);
     if (ra <= midl) {
         int32_t re = rb < midl ? rb : midl;
-        edge_init(&es, s0->x_q8, s0->y_q8, s1->x_q8, s1->y_q8, ra);
         if (mid_left)
             r->rows(r, &c, &es, &el, ra, re);
         else
             r->rows(r, &c, &el, &es, ra, re);
         if (re == rb)
-            return keep;
+            goto done;
         el.x += el.dx;
         c.zrow += (size_t)(re + 1 - ra) * r->width;
         c.prow += (size_t)(re + 1 - ra) * band->stride;
         ra = re + 1;
     }
-    edge_init(&es, s1->x_q8, s1->y_q8, s2->x_q8, s2->y_q8, ra);
+    if (!lower) {
+        s1 = &vt[i1];
+        s2 = &vt[i2];
+        edge_init(&es, s1->x_q8, s1->y_q8, s2->x_q8, s2->y_q8, ra);
+        lower = 1;
+    }
     if (mid_left)
         r->rows(r, &c, &es, &el, ra, rb);
     else
         r->rows(r, &c, &el, &es, ra, rb);
+done:
+    if (keep && out) {
+        /* (out may be in: everything of it has been read) */
+        out->c = c;
+        out->el = el;
+        out->es = es;
+        out->midl = midl;
+        out->bot = bot;
+        out->mid_left = (uint8_t)mid_left;
+        out->lower = (uint8_t)lower;
+        out->i1 = (uint16_t)i1;
+        out->i2 = (uint16_t)i2;
+        out->ref = ref;
+    }
+    return keep | setup;
+none:
+    if (keep && out)
+        out->ref = R_NO_REF;                   /* a full set-up next band */
     return keep;
 }

@@ -12,7 +12,7 @@
 #define ALIGN8(n) (((n) + 7u) & ~(size_t)7u)
 
 typedef struct layout {
-    size_t zbuf, vert, vlight, vclip, ref, bucket, order, total;
+    size_t zbuf, vert, vlight, vclip, ref, bucket, order, cont, total;
 } layout;
 
 static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned max_vertices,
@@ -39,6 +39,8 @@ static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned 
     off = ALIGN8(off + nt);
     l->order = off;
     off = ALIGN8(off + nt * sizeof(uint16_t));
+    l->cont = off;
+    off = ALIGN8(off + (size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont));
     l->total = off;
     return 1;
 }
@@ -149,6 +151,7 @@ int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_c
     r->ref = (uint16_t *)(void *)(base + l.ref);
     r->bucket = base + l.bucket;
     r->order = (uint16_t *)(void *)(base + l.order);
+    r->cont = (r_cont *)(void *)(base + l.cont);  /* (no entries if MBC_RENDER_SETUP_CACHE is 0) */
     /* bucket = first row >> sort_shift < 256 */
     while (((unsigned)(r->height - 1) >> r->sort_shift) > 255u)
         r->sort_shift++;

@@ -107,7 +107,7 @@ int mbc_render_band(mbc_render *r)
 {
     r_band band;
     unsigned b = 0, s;
-    uint32_t i, j, last_bucket;
+    uint32_t i, j, last_bucket, setups = 0;
 
     if (!r)
         return MBC_EINVAL;
@@ -118,6 +118,7 @@ int mbc_render_band(mbc_render *r)
         r->band_y = 0;
         r->cursor = 0;
         r->nactive = 0;
+        r->ncont = 0;
         r->state = R_BANDS;
     } else if (r->state != R_BANDS) {
         if (r->state == R_IDLE && r->aborted) {
@@ -153,13 +154,22 @@ int mbc_render_band(mbc_render *r)
     last_bucket = (uint32_t)(band.y1 - 1) >> s;
     while (r->cursor < r->ntri && r->bucket[r->order[r->cursor]] <= last_bucket)
         r->order[r->nactive++] = r->order[r->cursor++];
-    /* rasterise in activation order; keep those that continue below */
+    /* rasterise in activation order; keep those that continue below. The
+     * ones continuing from the band above come first, in their order there,
+     * so the i-th of them finds its set-up in cont[i], and the j-th kept one
+     * leaves its set-up in cont[j] (j <= i: a slot already read) */
     for (i = j = 0; i < r->nactive; i++) {
         uint16_t t = r->order[i];
-        if (r_raster_triangle(r, r->ref[t], &band))
+        const r_cont *in = i < r->ncont ? &r->cont[i] : NULL;
+        r_cont *out = j + 1u <= (uint32_t)MBC_RENDER_SETUP_CACHE ? &r->cont[j] : NULL;
+        int rc = r_raster_triangle(r, r->ref[t], &band, in, out);
+        setups += (uint32_t)(rc & R_SET_UP) >> 1;
+        if (rc & R_KEEP)
             r->order[j++] = t;
     }
     r->nactive = j;
+    r->stats.setups += setups;
+    r->ncont = j + 1u <= (uint32_t)MBC_RENDER_SETUP_CACHE ? j : (uint32_t)MBC_RENDER_SETUP_CACHE;
 
     r->band_y = (uint32_t)band.y1;
     r->stats.bands++;

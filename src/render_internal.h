@@ -60,6 +60,7 @@ enum { R_IDLE = 0, R_FRAME = 1, R_BANDS = 2 };
 
 struct r_tctx;
 struct r_edge;
+struct r_cont;
 
 struct mbc_render {
     /* configuration */
@@ -110,6 +111,8 @@ struct mbc_render {
                                    order[0..nactive), live in the front of
                                    order that activation has consumed) */
     uint16_t hist[256];
+    struct r_cont *cont;        /* MBC_RENDER_SETUP_CACHE set-ups of continuing triangles */
+    uint32_t ncont;             /* valid for the first ncont active triangles of the band */
     /* meshes and the clip pool's triangles and texture coordinates */
     uint32_t nmesh, nref;       /* meshes added; references handed out */
     r_mesh mesh[R_MAX_MESHES];
@@ -163,6 +166,19 @@ typedef struct r_tctx {
     uint8_t *prow;                      /* pixel row of the first row */
     size_t stride;
 } r_tctx;
+
+/* A triangle that continues into the next band, as the set-up left it at
+ * the end of this one (raster_setup.c): set-ups saved for the next band in
+ * the renderer's continuation cache. */
+typedef struct r_cont {
+    r_tctx c;                           /* its planes (zrow, prow: set per band) */
+    r_edge el, es;                      /* long and short edge at the band's last row */
+    int32_t midl, bot;                  /* last rows of the upper part and of the triangle */
+    uint32_t ref;                       /* the triangle, or R_NO_REF */
+    uint16_t i1, i2;                    /* vertex slots of the middle and bottom corners */
+    uint8_t mid_left, lower;            /* es is v1-v2 (lower part) */
+} r_cont;
+#define R_NO_REF 0xFFFFFFFFu
 
 /* Rows [ra, rb] of a triangle between two edges (raster_span.c). */
 typedef void (*r_rows_fn)(const struct mbc_render *r, const r_tctx *t, r_edge *left,
@@ -246,8 +262,14 @@ R_PIX_INLINE uint16_t r_888_to_565(uint32_t r, uint32_t g, uint32_t b)
 void r_clip_triangle(mbc_render *r, const mbc_q16_t eye[3][3], const int32_t u[3],
                      const int32_t v[3], const int32_t l[3]);
 /* raster_setup.c: rasterise rows [band->y0, band->y1) of a triangle; returns
- * 1 when it has rows below the band (keep it active). */
-int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band);
+ * R_KEEP when it has rows below the band (keep it active), plus R_SET_UP
+ * when it was set up (not continued from the cache). `in`, unless NULL,
+ * may hold its set-up from the band above (used if in->ref == ref); `out`,
+ * unless NULL, receives the set-up for the next band when it continues
+ * (out may be in). */
+enum { R_KEEP = 1, R_SET_UP = 2 };
+int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, const r_cont *in,
+                      r_cont *out);
 /* raster_setup.c: the corners of kept triangle k (0 <= k < ntri) as the
  * set-up sees them: vertex slots, and in textured frames u (seam and pole
  * corrections applied) and v. 0 if it is skipped. For tests. */

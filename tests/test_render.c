@@ -330,6 +330,33 @@ static void test_bands_equal_whole_frame(void **state)
     scene_free(&s);
 }
 
+/* The set-up cache: a triangle that continues into the next band is not
+ * set up again while the cache has room (the pixels are the same, above),
+ * so bands of 16 lines cost hardly more set-ups than the whole frame. */
+static void test_setup_cache(void **state)
+{
+    scene s;
+    tr_ctx whole, c;
+    mbc_render_stats sw, sb;
+    (void)state;
+    scene_make(&s, -25);
+    assert_int_equal(tr_open(&whole, QW, QH, QH, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
+    scene_draw(&whole, &s, S_LIGHT);
+    mbc_render_get_stats(whole.r, &sw);
+    assert_int_equal(tr_open(&c, QW, QH, 16, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
+    scene_draw(&c, &s, S_LIGHT);
+    mbc_render_get_stats(c.r, &sb);
+    printf("# set-ups: whole frame %u, 16-line bands %u (%u kept triangles, cache %d)\n",
+           (unsigned)sw.setups, (unsigned)sb.setups, (unsigned)sb.kept, MBC_RENDER_SETUP_CACHE);
+    assert_true(sw.setups > 0 && sw.setups <= sw.kept);
+    assert_true(sb.setups >= sw.setups);
+    if (MBC_RENDER_SETUP_CACHE >= 32)
+        assert_true(sb.setups <= sw.setups + sw.setups / 50);
+    tr_close(&c);
+    tr_close(&whole);
+    scene_free(&s);
+}
+
 /* A display that acknowledges transfers later (DMA): band k+1 renders while
  * band k is outstanding; a third band must wait. */
 typedef struct dma {
@@ -752,6 +779,7 @@ int main(void)
         cmocka_unit_test(test_depth_cull_light_clear),
         cmocka_unit_test(test_lit_565_modulation),
         cmocka_unit_test(test_bands_equal_whole_frame),
+        cmocka_unit_test(test_setup_cache),
         cmocka_unit_test(test_double_buffered_bands),
         cmocka_unit_test(test_golden_frames),
     };

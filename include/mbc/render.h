@@ -46,6 +46,11 @@ extern "C" {
 #define MBC_RENDER_MAX_TEX 1024      /* texture width, height: powers of two, 1..1024 */
 #define MBC_RENDER_CLIP_POOL 64      /* extra vertex slots for clipped triangles */
 #define MBC_RENDER_MAX_MESHES 8      /* meshes a frame */
+#ifndef MBC_RENDER_SETUP_CACHE
+#define MBC_RENDER_SETUP_CACHE 32    /* build option: triangles whose set-up a band boundary
+                                        keeps for the next band (224 bytes each on 32-bit
+                                        targets; 0: none, every band sets them up again) */
+#endif
 #define MBC_RENDER_GUARD_PX 2048     /* guard band beyond each screen edge (pixels) */
 
 /* Pixel formats of textures and of the output. RGB565: one native-endian
@@ -162,7 +167,8 @@ typedef struct mbc_render_config {
 
 /* Bytes of caller memory for a renderer (0 when out of range): the state,
  * a z-buffer of one band (2 bytes a pixel), 12 + 2 bytes per vertex
- * (max_vertices + MBC_RENDER_CLIP_POOL) and 5 bytes per triangle. The
+ * (max_vertices + MBC_RENDER_CLIP_POOL), 5 bytes per triangle and the
+ * set-up cache (MBC_RENDER_SETUP_CACHE entries). The
  * band pixel buffers are extra (mbc_render_set_output). Independent of the
  * height: bands are sorted, not binned. */
 size_t mbc_render_size(unsigned width, unsigned band_lines, unsigned max_vertices,
@@ -249,6 +255,8 @@ typedef struct mbc_render_stats {
     uint32_t clipped;         /* triangles that needed clipping */
     uint32_t kept;            /* triangles stored for rasterisation */
     uint32_t dropped;         /* lost for lack of vertex or triangle slots */
+    uint32_t setups;          /* triangle set-ups: one a triangle, plus one a band it
+                                 continues into that the set-up cache did not hold */
     uint32_t bands;           /* bands rendered so far */
 } mbc_render_stats;
 void mbc_render_get_stats(const mbc_render *r, mbc_render_stats *s);

@@ -16,15 +16,15 @@
 
 #define FW_W 176
 #define FW_H 144
-#define FW_BAND 16
+#define FW_BAND 8
 /* mbc_decoder_size() at QCIF/16 lines, 256x128 texture: on 32-bit targets
  * (Cortex-M, armhf), and on 64-bit hosts (pointers in the state). The run
  * fails if the block is too small or more than FW_DECODER_SLACK too big, so
  * the RAM figure stays the decoder's. */
 #if UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES 115280u
+#define FW_DECODER_BYTES 120168u
 #else
-#define FW_DECODER_BYTES 114976u
+#define FW_DECODER_BYTES 119336u
 #endif
 #define FW_DECODER_SLACK 64u
 #define FW_TAIL_FRAMES 12
