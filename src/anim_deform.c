@@ -151,9 +151,13 @@ static int normal_shift(const mbc_anim *a)
  * there and their true values fit); half = 2^s / 2, s < 32. Only the low
  * words of the shifted value are formed: 32-bit shifts instead of a 64-bit
  * one. */
+#if MBC_DIV64_USE_SOFT
 #define FACE_ROUND(c, s, half)                                                                      \
     (((uint32_t)((uint64_t)(c) + (half)) >> (s)) |                                                  \
      ((uint32_t)(((uint64_t)(c) + (half)) >> 32) << 1 << (31 - (s))))
+#else
+#define FACE_ROUND(c, s, half) ((uint32_t)(((uint64_t)(c) + (half)) >> (s)))  /* the same low word */
+#endif
 
 /* Vertex normal = normalised sum of the adjacent faces' cross products
  * (area-weighted), to Q2.14. Each face's cross product (exact, int64) is
