@@ -14,7 +14,9 @@
  *   mode bits 4-5: frames advanced after each packet (0..3); the last one is
  *               rendered (up to FUZZ_DEC_MAX_RENDERS pictures an input)
  *   mode bit 6: render in bands of 8 lines through the band callback
- *               (else whole frames)
+ *               (else whole frames); a frame's first band is rendered before
+ *               the next packet is fed, the others after it (odd packets) or
+ *               never (even ones: the next advance ends the frame)
  *   mode bit 7: RGB888 output with the bilinear filter (else RGB565, nearest)
  * At most FUZZ_DEC_MAX_PACKETS packets; one frame before the first and two
  * after the last (the last rendered). */
@@ -41,6 +43,7 @@ typedef struct fuzz_dec_ctx {
     mbc_decoder *d;
     uint32_t sum;
     unsigned bands, renders;
+    int split, pending;         /* band mode: a frame's bands around the next packet */
 } fuzz_dec_ctx;
 
 static void fuzz_dec_put16(uint8_t *p, uint32_t v)
@@ -91,13 +94,33 @@ static void fuzz_dec_session(const mbc_model *m, int tex, uint8_t pkt[MBC_BS_MIN
 static int fuzz_dec_frames(fuzz_dec_ctx *c, unsigned n)
 {
     unsigned i;
-    for (i = 0; i < n; i++)
-        mbc_decoder_advance(c->d);
+    int rc;
+    for (i = 0; i < n; i++) {
+        mbc_decoder_advance(c->d);    /* (ends a pending frame) */
+        c->pending = 0;
+    }
     if (n && c->renders < FUZZ_DEC_MAX_RENDERS) {
         c->renders++;
-        return mbc_decoder_render(c->d);
+        if (!c->split)
+            return mbc_decoder_render(c->d);
+        if ((rc = mbc_decoder_render_begin(c->d)) != MBC_OK)
+            return rc;
+        rc = mbc_render_band(mbc_decoder_renderer(c->d));
+        c->pending = rc == MBC_OK;
+        return rc == MBC_OK || rc == MBC_RENDER_DONE ? MBC_OK : rc;
     }
     return MBC_OK;
+}
+
+/* The rest of a pending frame's bands. */
+static int fuzz_dec_finish(fuzz_dec_ctx *c)
+{
+    int rc = MBC_OK;
+    if (c->pending)
+        while ((rc = mbc_render_band(mbc_decoder_renderer(c->d))) == MBC_OK)
+            ;
+    c->pending = 0;
+    return rc == MBC_RENDER_DONE || rc == MBC_OK ? MBC_OK : rc;
 }
 
 /* Returns the number of packets accepted, or a negative code when a call
@@ -127,6 +150,7 @@ static int fuzz_decoder_one(const mbc_model *const models[2], const uint8_t *dat
     cfg.tex_width = 256;
     cfg.tex_height = 128;
     memset(&ctx, 0, sizeof ctx);
+    ctx.split = (mode & 0x40) != 0;
     dsize = mbc_decoder_size(m, &cfg);
     rc = MBC_EINVAL;
     if (!dsize || !(mem = malloc(dsize)))
@@ -176,10 +200,13 @@ static int fuzz_decoder_one(const mbc_model *const models[2], const uint8_t *dat
         free(pkt);
         accepted += rc == MBC_OK;
         pos += n;
+        if ((count & 1) && (rc = fuzz_dec_finish(&ctx)) != MBC_OK)
+            goto done;
         if ((rc = fuzz_dec_frames(&ctx, frames)) != MBC_OK)
             goto done;
     }
-    rc = fuzz_dec_frames(&ctx, 2);
+    if ((rc = fuzz_dec_frames(&ctx, 2)) == MBC_OK)
+        rc = fuzz_dec_finish(&ctx);
 done:
     free(mem);
     free(buf0);
