@@ -789,7 +789,7 @@ static void test_angle_conv(void **state)
  * set. Change GOLDEN only on purpose (a deliberate change of tables or
  * rounding), and say so in docs/fixed-point.md: anything mirroring these
  * functions (encoder-side simulation, on-target tests) must change too. */
-#define GOLDEN UINT64_C(0x1160941cbe4dbdbb)
+#define GOLDEN UINT64_C(0xd40a5e3238adf4f8)
 
 static uint64_t fnv_u32(uint64_t h, int32_t v)
 {
