@@ -36,7 +36,7 @@ struct mbc_bs_parser {
     bs_rdio rdio;
     mbc_bs_item item;
     int32_t rec[16][3];
-    uint8_t tex_have[1];                /* bit per texture piece: tex_cap bits follow */
+    uint8_t tex_have[];                 /* bit per texture piece (tex_cap), the block's tail */
 };
 
 #define PARSER_FIXED offsetof(mbc_bs_parser, tex_have)

@@ -25,7 +25,6 @@ struct mbc_decoder {
     uint8_t has_texture;
     uint8_t new_session;              /* the packet being parsed starts a new session */
     uint8_t shape_generation;
-    uint8_t shape_pending;            /* a complete model update waits for the frame to end */
     uint8_t normals_valid;            /* the animation engine's normals are in the vertex
                                          cache (no frame has projected over them) */
     uint32_t shape_have[2];           /* pieces of the current model update received */
@@ -117,7 +116,6 @@ static int reset_person(mbc_decoder *d)
     for (i = 0; i < (d->model.vertex_count + 7u) / 8u; i++)
         d->shape_mask[i] = 0;
     d->shape_generation = 0;
-    d->shape_pending = 0;
     d->shape_have[0] = d->shape_have[1] = 0;
     d->shape_count = d->shape_iterations = 0;
     return update_uv(d, mbc_anim_rest(d->anim));
@@ -153,7 +151,6 @@ static void start_session(mbc_decoder *d, const mbc_bs_session *s, uint32_t tick
  * texture coordinates. */
 static void shape_rebuild(mbc_decoder *d)
 {
-    d->shape_pending = 0;
     if (mbc_bs_shape_build(&d->model, d->shape_ctrl_q16, d->shape_mask, d->shape_iterations,
                            d->shape_out_q16) == MBC_OK &&
         mbc_anim_set_rest(d->anim, d->shape_out_q16, d->model.vertex_count) == MBC_OK)
@@ -180,12 +177,13 @@ static void shape_piece(mbc_decoder *d, const mbc_bs_shape_piece *p)
     for (i = 0; i < d->shape_count; i++)
         if (!(d->shape_have[i / 32u] & (1u << (i % 32u))))
             return;
-    /* the frame being rendered keeps the mesh it started with: the rebuild
-     * (which deforms, in the renderer's vertex cache) waits for advance */
+    /* now: the controls are only good until the parser writes the next
+     * generation's pieces into them, which may be later in this very packet.
+     * The rebuild deforms into the renderer's vertex cache, so a frame
+     * still being rendered ends here. */
     if (mbc_render_busy(d->render))
-        d->shape_pending = 1;
-    else
-        shape_rebuild(d);
+        mbc_render_abort(d->render);
+    shape_rebuild(d);
 }
 
 static void on_item(void *user, const mbc_bs_item *it)
@@ -221,6 +219,7 @@ static void on_item(void *user, const mbc_bs_item *it)
     case MBC_BS_REFRESH:
         (void)mbc_anim_set_state(d->anim, &it->u.refresh.state, it->u.refresh.au_first, it->u.refresh.au_n,
                                  it->u.refresh.has_pose);
+        d->normals_valid = 0;         /* the next render deforms: it shows this state */
         break;
     case MBC_BS_SHAPE:
         shape_piece(d, &it->u.shape);
@@ -352,8 +351,6 @@ void mbc_decoder_advance(mbc_decoder *d)
      * being rendered ends here */
     if (mbc_render_busy(d->render))
         mbc_render_abort(d->render);
-    if (d->shape_pending)
-        shape_rebuild(d);
     mbc_anim_step(d->anim);
     mbc_anim_deform(d->anim);
     d->normals_valid = 1;

@@ -518,10 +518,10 @@ static void mf_feed(mf_dec *x, const tstream *s, int from, int to)
 }
 
 /* The animation engine deforms into the renderer's vertex cache (its
- * normal sums), so the decoder keeps a frame in progress from seeing a
- * mesh change: a model update completed between the bands takes effect at
- * the next advance, an advance during the bands ends the frame, and
- * rendering the same state again gives the same picture. */
+ * normal sums), so the decoder never deforms under a frame in progress: a
+ * model update completed between the bands, or an advance, ends the frame
+ * (the next render is whole and right), and rendering the same state again
+ * gives the same picture. */
 static void test_mesh_changes_during_a_frame(void **state)
 {
     tmodel tm;
@@ -567,27 +567,28 @@ static void test_mesh_changes_during_a_frame(void **state)
     mf_feed(&a, s, 0, 1);
     mf_feed(&b, s, 0, 1);
     mf_feed(&cc, s, 0, s->n);
-    /* frame 1 of a: the update arrives after two bands */
+    /* frame 1 of a: the update completes after two bands and ends the frame */
     mbc_decoder_advance(a.d);
     r = mbc_decoder_renderer(a.d);
     assert_int_equal(mbc_decoder_render_begin(a.d), MBC_OK);
     assert_int_equal(mbc_render_band(r), MBC_OK);
     assert_int_equal(mbc_render_band(r), MBC_OK);
     mf_feed(&a, s, 1, s->n);
-    while ((k = (uint32_t)mbc_render_band(r)) != MBC_RENDER_DONE)
-        assert_int_equal(k, MBC_OK);
-    /* ... is b's frame 1, which never saw the update */
-    mbc_decoder_advance(b.d);
-    assert_int_equal(mbc_decoder_render(b.d), MBC_OK);
-    assert_memory_equal(a.frame, b.frame, sizeof a.frame);
-    /* frame 2 of a has it, as c's (fed everything up front) */
-    mbc_decoder_advance(a.d);
+    assert_int_equal(mbc_render_band(r), MBC_RENDER_DONE);
+    /* frame 1 rendered again has it, as c's (fed everything up front) */
     assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
-    mbc_decoder_advance(cc.d);
     mbc_decoder_advance(cc.d);
     assert_int_equal(mbc_decoder_render(cc.d), MBC_OK);
     assert_memory_equal(a.frame, cc.frame, sizeof a.frame);
-    assert_true(memcmp(a.frame, b.frame, sizeof a.frame) != 0);   /* the update shows */
+    mbc_decoder_advance(b.d);                                   /* b never saw the update */
+    assert_int_equal(mbc_decoder_render(b.d), MBC_OK);
+    assert_true(memcmp(a.frame, b.frame, sizeof a.frame) != 0);
+    /* frame 2 */
+    mbc_decoder_advance(a.d);
+    assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
+    mbc_decoder_advance(cc.d);
+    assert_int_equal(mbc_decoder_render(cc.d), MBC_OK);
+    assert_memory_equal(a.frame, cc.frame, sizeof a.frame);
     /* the same state rendered again: the same picture (the normals the
      * first render projected over are computed again) */
     memset(a.frame, 0, sizeof a.frame);

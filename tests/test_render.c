@@ -357,6 +357,36 @@ static void test_setup_cache(void **state)
     scene_free(&s);
 }
 
+/* A frame taller than 256 rows: the sort buckets hold several rows, so a
+ * triangle may be activated a band before its first row; bands of any
+ * height (with the set-up cache in play) still give the whole frame's
+ * pixels. */
+static void test_tall_frame_bands(void **state)
+{
+    static const int bands[] = {1, 3, 16, 64};
+    enum { TW = 240, TH = 600 };
+    scene s;
+    tr_ctx whole;
+    int b;
+    (void)state;
+    scene_make(&s, 10);
+    assert_int_equal(tr_open(&whole, TW, TH, TH, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
+    scene_draw(&whole, &s, S_LIGHT | S_BILINEAR);
+    for (b = 0; b < 4; b++) {
+        tr_ctx c;
+        mbc_render_stats st;
+        assert_int_equal(tr_open(&c, TW, TH, bands[b], MBC_PIX_RGB565, 1000, 2000), MBC_OK);
+        scene_draw(&c, &s, S_LIGHT | S_BILINEAR);
+        mbc_render_get_stats(c.r, &st);
+        printf("# %d x %d in %d-line bands: %u set-ups for %u kept triangles\n", TW, TH, bands[b],
+               (unsigned)st.setups, (unsigned)st.kept);
+        assert_memory_equal(c.frame, whole.frame, (size_t)TW * TH * 2);
+        tr_close(&c);
+    }
+    tr_close(&whole);
+    scene_free(&s);
+}
+
 /* A display that acknowledges transfers later (DMA): band k+1 renders while
  * band k is outstanding; a third band must wait. */
 typedef struct dma {
@@ -780,6 +810,7 @@ int main(void)
         cmocka_unit_test(test_lit_565_modulation),
         cmocka_unit_test(test_bands_equal_whole_frame),
         cmocka_unit_test(test_setup_cache),
+        cmocka_unit_test(test_tall_frame_bands),
         cmocka_unit_test(test_double_buffered_bands),
         cmocka_unit_test(test_golden_frames),
     };

@@ -33,6 +33,7 @@ static int screen_ref(const mbc_render *r, int x, int y, double edge, double *u,
         double px[3], py[3], w[3], uu[3], vv[3], l[3], area, ww;
         int32_t q[3][2], cu[3], cv[3];
         int idx[3];
+        uint32_t ref = r->ref[t];
         if (!r_kept_corners(r, t, idx, cu, cv))
             continue;
         for (k = 0; k < 3; k++) {
@@ -40,11 +41,34 @@ static int screen_ref(const mbc_render *r, int x, int y, double edge, double *u,
             px[k] = vt->x_q8 / 256.0;
             py[k] = vt->y_q8 / 256.0;
             w[k] = vt->w_q30 / 1073741824.0;
-            uu[k] = cu[k];        /* seam and pole corrections applied */
-            vv[k] = cv[k];
             q[k][0] = vt->x_q8;
             q[k][1] = vt->y_q8;
         }
+        if (ref >= R_REF_POOL) {
+            /* a clipped fan: its corners' interpolated uv (seam bit in the outcode byte) */
+            for (k = 0; k < 3; k++) {
+                const uint16_t *puv = r->puv[(uint32_t)idx[k] - r->max_vertices];
+                uu[k] = puv[0] + ((r->vclip[idx[k]] & R_U_HI) ? 65536.0 : 0);
+                vv[k] = puv[1];
+            }
+        } else {
+            /* a triangle of the (single) mesh: its uv and flags as the test gave
+             * them, the seam and pole corrections applied here */
+            const r_mesh *m = &r->mesh[0];
+            const uint16_t *tri = m->tris + 3u * ref;
+            uint8_t f = m->tri_flags ? m->tri_flags[ref] : 0;
+            assert_int_equal(r->nmesh, 1);
+            for (k = 0; k < 3; k++) {
+                uu[k] = m->uv[2u * tri[k]] + ((f >> k) & 1 ? 65536.0 : 0);
+                vv[k] = m->uv[2u * tri[k] + 1];
+            }
+            if (f & MBC_UV_POLE_MASK) {
+                int pk = ((f & MBC_UV_POLE_MASK) >> 3) - 1;
+                uu[pk] = floor((uu[(pk + 1) % 3] + uu[(pk + 2) % 3]) / 2);
+            }
+        }
+        for (k = 0; k < 3; k++)   /* the set-up's own corners agree */
+            assert_true(uu[k] == cu[k] && vv[k] == cv[k]);
         if (!tr_covers(q[0], q[1], q[2], x, y))
             continue;
         area = (px[1] - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (py[1] - py[0]);

@@ -82,13 +82,15 @@ int mbc_decoder_set_output(mbc_decoder *d, void *buf0, void *buf1, size_t stride
 int mbc_decoder_render(mbc_decoder *d);
 /* Asynchronous displays: start the frame, then call mbc_render_band() on
  * mbc_decoder_renderer(d) until it returns MBC_RENDER_DONE. Packets may be
- * fed between the bands: a model update they complete takes effect at the
- * next mbc_decoder_advance (the frame keeps the mesh it started with);
- * a new session, or mbc_decoder_advance itself, ends a frame that is still
- * being rendered (its remaining bands are not drawn: the animation engine
- * deforms into the renderer's vertex cache, see docs/porting.md). Deforming
- * through mbc_decoder_anim() during a frame is not allowed for the same
- * reason. Rendering the same state twice is fine (it deforms again). */
+ * fed between the bands; texture pieces show in the bands drawn after them.
+ * A packet that completes a model update or starts a new session, and
+ * mbc_decoder_advance, end a frame that is still being rendered: its
+ * remaining bands are not drawn (the next mbc_render_band says
+ * MBC_RENDER_DONE), because the animation engine deforms into the
+ * renderer's vertex cache (docs/porting.md). Deforming through
+ * mbc_decoder_anim() during a frame is not allowed for the same reason. A
+ * render always shows the current state (rendering it twice deforms again;
+ * a refresh point's state shows at the next render, without an advance). */
 int mbc_decoder_render_begin(mbc_decoder *d);
 mbc_render *mbc_decoder_renderer(mbc_decoder *d);
 void mbc_decoder_get_stats(const mbc_decoder *d, mbc_decoder_stats *s);

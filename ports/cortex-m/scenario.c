@@ -17,7 +17,8 @@
 #define FW_W 176
 #define FW_H 144
 #define FW_BAND 8
-/* mbc_decoder_size() at QCIF/16 lines, 256x128 texture: on 32-bit targets
+/* mbc_decoder_size() at QCIF in FW_BAND-line bands, 256x128 texture, the
+ * default set-up cache (MBC_RENDER_SETUP_CACHE): on 32-bit targets
  * (Cortex-M, armhf), and on 64-bit hosts (pointers in the state). The run
  * fails if the block is too small or more than FW_DECODER_SLACK too big, so
  * the RAM figure stays the decoder's. */
