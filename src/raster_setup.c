@@ -26,6 +26,7 @@
  * gradients come from one reciprocal of the area. Row values are exact
  * integer functions of the triangle and the row, so nothing depends on the
  * band a triangle is drawn in. */
+#include <string.h>
 #include "render_internal.h"
 
 #if defined(__GNUC__)
@@ -297,6 +298,19 @@ R_ALWAYS_INLINE void tri_uv(const mbc_render *r, uint32_t ref, const r_mesh *m, 
     }
 }
 
+/* The texture and camera constants the spans read from the triangle
+ * context (textured frames). */
+R_ALWAYS_INLINE void tctx_constants(const mbc_render *r, r_tctx *c)
+{
+    c->tex = (const uint8_t *)r->tex.texels;
+    c->wm = r->tex.width - 1u;
+    c->hmax = (int32_t)r->tex.height - 1;
+    c->lw = r->tex.log2_width;
+    c->shu = (uint8_t)(31 - r->tex.log2_width);
+    c->shv = (uint8_t)(31 - r->tex.log2_height);
+    c->zc = r->zc;
+}
+
 int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3])
 {
     const r_mesh *m;
@@ -333,7 +347,9 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
     if (in && in->ref == ref) {
         /* it continues from the band above: its planes and edges as they were
          * there, the edges one row on (the values whole-frame mode steps to) */
-        c = in->c;
+        memcpy(&c, in->c, R_TCTX_OWN);
+        if (r->textured)
+            tctx_constants(r, &c);
         el = in->el;
         es = in->es;
         midl = in->midl;
@@ -416,13 +432,7 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
         plane(&g, (int32_t)(((int64_t)tv[k0] * s0->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k1] * s1->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
-        c.tex = (const uint8_t *)r->tex.texels;
-        c.wm = r->tex.width - 1u;
-        c.hmax = (int32_t)r->tex.height - 1;
-        c.lw = r->tex.log2_width;
-        c.shu = (uint8_t)(31 - r->tex.log2_width);
-        c.shv = (uint8_t)(31 - r->tex.log2_height);
-        c.zc = r->zc;
+        tctx_constants(r, &c);
         c.ux_q28 = c.ux >> 16;
         c.vx_q28 = c.vx >> 16;
         /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
@@ -543,7 +553,7 @@ rows:
 done:
     if (keep && out) {
         /* (out may be in: everything of it has been read) */
-        out->c = c;
+        memcpy(out->c, &c, R_TCTX_OWN);
         out->el = el;
         out->es = es;
         out->midl = midl;

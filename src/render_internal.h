@@ -142,14 +142,15 @@ typedef struct r_edge {
  * needs them); depth z_q15 and light l_q16 in 32 bits (values and rounded
  * gradients; evaluated modulo 2^32, see r_z_at, r_l_at). */
 typedef struct r_tctx {
+    /* the triangle's own values (up to tex: what the set-up cache keeps) */
+    int64_t u, ux, uy;
+    int64_t v, vx, vy;
+    int64_t wx;                         /* d(w / 2^30)/dx, Q32 per pixel (|wx| <= 2^31) */
+    int64_t ux_q28, vx_q28;             /* ux, vx without the extra bits */
     int32_t c0, r0;
     uint32_t z_q15;
     int32_t dz_q15, zy_q15;             /* per pixel along a row, a column */
-    int64_t u, ux, uy;
-    int64_t v, vx, vy;
     int32_t l_q16, dl_q16, ly_q16;
-    int64_t wx;                         /* d(w / 2^30)/dx, Q32 per pixel (|wx| <= 2^31) */
-    int64_t ux_q28, vx_q28;             /* ux, vx without the extra bits */
     int32_t mlim;                       /* segments of up to mlim + 1 pixels keep
                                            |k w_x / w| <= 1/16 anywhere in the triangle */
     int32_t vsafe;                      /* 1: v cannot leave the texture (no checks) */
@@ -170,8 +171,11 @@ typedef struct r_tctx {
 /* A triangle that continues into the next band, as the set-up left it at
  * the end of this one (raster_setup.c): set-ups saved for the next band in
  * the renderer's continuation cache. */
+#define R_TCTX_OWN offsetof(r_tctx, tex)
 typedef struct r_cont {
-    r_tctx c;                           /* its planes (zrow, prow: set per band) */
+    int64_t c[(R_TCTX_OWN + 7) / 8];    /* the first R_TCTX_OWN bytes of its r_tctx: its
+                                           planes and bounds (the frame's constants and the
+                                           band's rows are set again) */
     r_edge el, es;                      /* long and short edge at the band's last row */
     int32_t midl, bot;                  /* last rows of the upper part and of the triangle */
     uint32_t ref;                       /* the triangle, or R_NO_REF */

@@ -48,7 +48,7 @@ extern "C" {
 #define MBC_RENDER_MAX_MESHES 8      /* meshes a frame */
 #ifndef MBC_RENDER_SETUP_CACHE
 #define MBC_RENDER_SETUP_CACHE 32    /* build option: triangles whose set-up a band boundary
-                                        keeps for the next band (224 bytes each on 32-bit
+                                        keeps for the next band (176 bytes each on 32-bit
                                         targets; 0: none, every band sets them up again) */
 #endif
 #define MBC_RENDER_GUARD_PX 2048     /* guard band beyond each screen edge (pixels) */

@@ -23,9 +23,9 @@
  * fails if the block is too small or more than FW_DECODER_SLACK too big, so
  * the RAM figure stays the decoder's. */
 #if UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES 120168u
+#define FW_DECODER_BYTES 118120u
 #else
-#define FW_DECODER_BYTES 119336u
+#define FW_DECODER_BYTES 117792u
 #endif
 #define FW_DECODER_SLACK 64u
 #define FW_TAIL_FRAMES 12
