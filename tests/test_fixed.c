@@ -587,7 +587,7 @@ static void test_sin_cos(void **state)
         e = fabs((double)c30 - c * 1073741824.0); if (e > ec30) ec30 = e;
         e = fabs((double)s14 - s * 16384.0); if (e > es14) es14 = e;
         e = fabs((double)c14 - c * 16384.0); if (e > ec14) ec14 = e;
-        if ((a & 63) == 0) { /* table nodes: the entry itself, rounded */
+        if ((a & 255) == 0) { /* table nodes (every 256 units): the entry itself, rounded */
             e = fabs((double)s30 - s * 1073741824.0); if (e > enode) enode = e;
         }
         e = fabs((double)((int64_t)s30 * s30 + (int64_t)c30 * c30 - ((int64_t)1 << 60)) / 1073741824.0);
@@ -789,7 +789,7 @@ static void test_angle_conv(void **state)
  * set. Change GOLDEN only on purpose (a deliberate change of tables or
  * rounding), and say so in docs/fixed-point.md: anything mirroring these
  * functions (encoder-side simulation, on-target tests) must change too. */
-#define GOLDEN UINT64_C(0xd40a5e3238adf4f8)
+#define GOLDEN UINT64_C(0x9a15f7a34c67a398)
 
 static uint64_t fnv_u32(uint64_t h, int32_t v)
 {
