@@ -124,11 +124,11 @@ static int bit_length64(uint64_t v)
  * int32. With every coordinate within 2^b of the model's centre (b from the
  * OR of the distances' magnitudes: a few instructions a coordinate, a third
  * of a bounding box's; the centre is the texture sphere's, so any mesh
- * worth rendering lies around it), an edge
- * component is at most 2^(b+1), a cross product component 2^(2b+3),
- * rounded down by 2^s; a vertex sums at most max_faces F of them:
- * sum < 2^(bitlen(F) + 2b + 3 - s) <= 2^31. A function of the current
- * positions only, so any receiver and any history give the same normals. */
+ * worth rendering lies around it), an edge component is at most 2^(b+1), a
+ * cross product component 2^(2b+3), rounded down by 2^s; a vertex sums at
+ * most max_faces F of them: sum < 2^(bitlen(F) + 2b + 3 - s) <= 2^31. A
+ * function of the current positions only, so any receiver and any history
+ * give the same normals. */
 static int normal_shift(const mbc_anim *a)
 {
     const mbc_q16_t *p = anim_pos((mbc_anim *)a);
@@ -163,9 +163,9 @@ static int normal_shift(const mbc_anim *a)
  * (area-weighted), to Q2.14. Each face's cross product (exact, int64) is
  * rounded to 2^-s of itself (normal_shift) so that the sums are int32: 12
  * bytes a vertex instead of 24, and 32-bit adds. For the generic head s is
- * about 10, leaving a face 10 to 17 bits and the sums more than the 15 the
- * normalisation keeps. A vertex that extreme AU vectors pushed far outside gets a
- * meaningless normal, never an overflow: edges and sums wrap. */
+ * 11, leaving its smallest face about 9 bits and the sums more than the 15
+ * the normalisation keeps. A vertex that extreme AU vectors pushed far
+ * outside gets a meaningless normal, never an overflow: edges and sums wrap. */
 static void compute_normals(mbc_anim *a)
 {
     const mbc_q16_t *p = anim_pos(a);

@@ -93,6 +93,14 @@ static int update_uv(mbc_decoder *d, const mbc_q16_t *rest)
                          d->uv, d->tri_flags);
 }
 
+/* The animation engine deforms into the renderer's vertex cache (its
+ * normal sums): a frame whose bands are still pending ends before that. */
+static void end_pending_frame(mbc_decoder *d)
+{
+    if (mbc_render_busy(d->render))
+        mbc_render_abort(d->render);
+}
+
 /* Nothing of a person yet: the generic model at rest, empty queues, no
  * model update, at the decoder's frame rate. */
 static int reset_person(mbc_decoder *d)
@@ -102,9 +110,7 @@ static int reset_person(mbc_decoder *d)
     int err;
     void *normal_mem;
     size_t normal_bytes;
-    /* the engine's normal sums live in the renderer's vertex cache */
-    if (mbc_render_busy(d->render))
-        mbc_render_abort(d->render);
+    end_pending_frame(d);
     normal_mem = mbc_render_vertex_memory(d->render, &normal_bytes);
     if ((err = mbc_anim_init_shared(d->anim, mbc_anim_size_shared(&d->model), &d->model, d->fps,
                                     normal_mem, normal_bytes)) != MBC_OK)
@@ -178,11 +184,8 @@ static void shape_piece(mbc_decoder *d, const mbc_bs_shape_piece *p)
         if (!(d->shape_have[i / 32u] & (1u << (i % 32u))))
             return;
     /* now: the controls are only good until the parser writes the next
-     * generation's pieces into them, which may be later in this very packet.
-     * The rebuild deforms into the renderer's vertex cache, so a frame
-     * still being rendered ends here. */
-    if (mbc_render_busy(d->render))
-        mbc_render_abort(d->render);
+     * generation's pieces into them, which may be later in this very packet */
+    end_pending_frame(d);
     shape_rebuild(d);
 }
 
@@ -347,10 +350,7 @@ int mbc_decoder_feed(mbc_decoder *d, const uint8_t *packet, size_t len)
 
 void mbc_decoder_advance(mbc_decoder *d)
 {
-    /* the deformation writes the renderer's vertex cache: a frame still
-     * being rendered ends here */
-    if (mbc_render_busy(d->render))
-        mbc_render_abort(d->render);
+    end_pending_frame(d);
     mbc_anim_step(d->anim);
     mbc_anim_deform(d->anim);
     d->normals_valid = 1;
