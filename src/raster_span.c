@@ -43,53 +43,8 @@ R_ALWAYS_INLINE uint32_t r_clamp255(int32_t x) { return (uint32_t)(x < 0 ? 0 : x
 
 typedef char r_seg_check_[(R_SEG >= 1 && R_SEG <= 16) ? 1 : -1];
 
-/* Specialised row fillers, one per mode. A firmware drops the ones it does
- * not use (each is ~1-3 KB of Thumb-2) with -DMBC_RENDER_NO_TEX565,
- * _NO_TEX888, _NO_OUT565, _NO_OUT888, _NO_BILINEAR, _NO_LIGHT, _NO_UNLIT or
- * _NO_TEST_MODES; mbc_render_begin() then answers MBC_EUNSUPPORTED for
- * those modes. */
-#if defined(MBC_RENDER_NO_TEX565)
-#define EN_T5 0
-#else
-#define EN_T5 1
-#endif
-#if defined(MBC_RENDER_NO_TEX888)
-#define EN_T8 0
-#else
-#define EN_T8 1
-#endif
-#if defined(MBC_RENDER_NO_OUT565)
-#define EN_O5 0
-#else
-#define EN_O5 1
-#endif
-#if defined(MBC_RENDER_NO_OUT888)
-#define EN_O8 0
-#else
-#define EN_O8 1
-#endif
-#if defined(MBC_RENDER_NO_BILINEAR)
-#define EN_BI 0
-#else
-#define EN_BI 1
-#endif
-#if defined(MBC_RENDER_NO_LIGHT)
-#define EN_LI 0
-#else
-#define EN_LI 1
-#endif
-#if defined(MBC_RENDER_NO_UNLIT)
-#define EN_UL 0
-#else
-#define EN_UL 1
-#endif
-/* MBC_RENDER_NO_TEST_MODES: no MBC_RENDER_COUNT and no MBC_RENDER_NO_DEPTH
- * (test and overlay modes; the decoder uses neither) */
-#if defined(MBC_RENDER_NO_TEST_MODES)
-#define EN_TM 0
-#else
-#define EN_TM 1
-#endif
+/* Specialised row fillers, one per mode; the build switches that drop
+ * modes (EN_*) are in render_internal.h. */
 
 /* ---- Texels ------------------------------------------------------------------ */
 

@@ -56,7 +56,7 @@ static void fill_row(uint8_t *p, size_t bytes, const uint8_t *pat, unsigned peri
         memcpy(&v, pat, 8);
         fill64(p, bytes / 8, v);
         i = bytes & ~(size_t)7;
-    } else if (((uintptr_t)p & 7u) == 0 && period == 24) {
+    } else if (EN_O8 && ((uintptr_t)p & 7u) == 0 && period == 24) {
         uint64_t v[3];
         size_t k, n = bytes / 24;
         volatile uint64_t *q = (volatile uint64_t *)(void *)p;
@@ -85,7 +85,7 @@ static void clear_band(const mbc_render *r, uint8_t *pix, int32_t lines)
     for (k = (unsigned)(((size_t)r->width * (size_t)lines) & ~(size_t)3);
          k < (unsigned)r->width * (unsigned)lines; k++)
         r->zbuf[k] = 0xFFFF;
-    if (r->format == MBC_PIX_RGB565) {
+    if (!EN_O8 || (EN_O5 && r->format == MBC_PIX_RGB565)) {
         uint16_t v = r_888_to_565(c[0], c[1], c[2]);
         for (k = 0; k < 4; k++)
             memcpy(pat + 2 * k, &v, 2);

@@ -21,6 +21,55 @@
 #include "mbc/render.h"
 #include "div64.h"
 
+/* Modes a build keeps. A firmware drops the row fillers it does not use
+ * (raster_span.c: each is ~1-3 KB of Thumb-2), and the band clear its output
+ * format does not need (render_band.c), with -DMBC_RENDER_NO_TEX565,
+ * _NO_TEX888, _NO_OUT565, _NO_OUT888, _NO_BILINEAR, _NO_LIGHT, _NO_UNLIT or
+ * _NO_TEST_MODES; mbc_render_begin() then answers MBC_EUNSUPPORTED for
+ * those modes. */
+#if defined(MBC_RENDER_NO_TEX565)
+#define EN_T5 0
+#else
+#define EN_T5 1
+#endif
+#if defined(MBC_RENDER_NO_TEX888)
+#define EN_T8 0
+#else
+#define EN_T8 1
+#endif
+#if defined(MBC_RENDER_NO_OUT565)
+#define EN_O5 0
+#else
+#define EN_O5 1
+#endif
+#if defined(MBC_RENDER_NO_OUT888)
+#define EN_O8 0
+#else
+#define EN_O8 1
+#endif
+#if defined(MBC_RENDER_NO_BILINEAR)
+#define EN_BI 0
+#else
+#define EN_BI 1
+#endif
+#if defined(MBC_RENDER_NO_LIGHT)
+#define EN_LI 0
+#else
+#define EN_LI 1
+#endif
+#if defined(MBC_RENDER_NO_UNLIT)
+#define EN_UL 0
+#else
+#define EN_UL 1
+#endif
+/* MBC_RENDER_NO_TEST_MODES: no MBC_RENDER_COUNT and no MBC_RENDER_NO_DEPTH
+ * (test and overlay modes; the decoder uses neither) */
+#if defined(MBC_RENDER_NO_TEST_MODES)
+#define EN_TM 0
+#else
+#define EN_TM 1
+#endif
+
 #define R_SUB 8                          /* sub-pixel bits */
 #define R_ONE (1 << R_SUB)               /* one pixel in Q8 */
 #define R_HALF (1 << (R_SUB - 1))        /* pixel centre offset */
