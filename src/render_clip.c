@@ -292,20 +292,13 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
     lit_given = r->lit && !lit_normals && m->intensity != NULL;
     /* the light first: a mesh's normals may lie in the vertex cache the
      * projection then writes (mbc_render_vertex_memory) */
-    if (lit_normals && m->shade) {
+    for (i = 0; i < nv; i++) {
+        uint32_t l = lit_normals ? light_vertex(&r->params, m->normal_q14 + 3 * i)
+                     : lit_given ? m->intensity[i] : 255u;
         /* the vertex's shade scales its light: (l s + 127) / 255, exact for s = 255 */
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = (uint8_t)(((uint32_t)light_vertex(&r->params, m->normal_q14 + 3 * i) * m->shade[i] +
-                                             127u) / 255u);
-    } else if (lit_normals) {
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = light_vertex(&r->params, m->normal_q14 + 3 * i);
-    } else if (lit_given) {
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = m->intensity[i];
-    } else {
-        for (i = 0; i < nv; i++)
-            r->vlight[base + i] = 255;
+        if (lit_normals && m->shade)
+            l = (l * m->shade[i] + 127u) / 255u;
+        r->vlight[base + i] = (uint8_t)l;
     }
     {
         /* eq 3.4 (project()) for the vertices inside the near and far planes and
