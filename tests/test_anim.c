@@ -978,6 +978,17 @@ static void check_state_transfer(const char *file)
 static void test_state_transfer_octa(void **state) { (void)state; check_state_transfer("octa.mbm"); }
 static void test_state_transfer_head(void **state) { (void)state; check_state_transfer("generic_head.mbm"); }
 
+/* The same random AU event (within the AU's range, held) into two engines. */
+static void push_random_au(const mbc_model *m, mbc_anim *a, mbc_anim *b, uint32_t start_ms,
+                           uint32_t duration_ms)
+{
+    uint32_t au = rnd() % m->au_count;
+    mbc_face_event e = au_event(au, rnd_range(au_min(m, au), au_max(m, au)), start_ms, duration_ms,
+                                HOLD_FOREVER);
+    assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
+    assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
+}
+
 /* The normal sums in caller memory (mbc_anim_init_shared): a smaller state,
  * the same positions and normals through a run of events and a person's
  * rest mesh; the normals live in that memory; bad memory is refused. */
@@ -1009,13 +1020,8 @@ static void test_shared_normals(void **state)
     assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, mem, nb), MBC_OK);
     assert_ptr_equal(mbc_anim_normals_q14(b), (const int16_t *)(void *)mem);
     for (k = 0; k < 80; k++) {
-        if (k % 8 == 0) {
-            uint32_t au = rnd() % f.m.au_count;
-            mbc_face_event e = au_event(au, rnd_range(au_min(&f.m, au), au_max(&f.m, au)), (uint32_t)k * 40u,
-                                        150, HOLD_FOREVER);
-            assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
-            assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
-        }
+        if (k % 8 == 0)
+            push_random_au(&f.m, a, b, (uint32_t)k * 40u, 150);
         if (k == 40) {
             /* a person's rest mesh */
             rest = scratch(nb);
@@ -1060,13 +1066,8 @@ static void test_scratch(void **state)
     assert_true(((uintptr_t)sb & 7u) == 0);
     assert_true(sb >= (uint8_t *)b && sb + bytes <= (uint8_t *)b + f.size);
     for (k = 0; k < 60; k++) {
-        if (k % 10 == 0) {
-            uint32_t au = rnd() % f.m.au_count;
-            mbc_face_event e = au_event(au, rnd_range(au_min(&f.m, au), au_max(&f.m, au)), (uint32_t)k * 40u,
-                                        200, HOLD_FOREVER);
-            assert_int_equal(mbc_anim_push_face(a, &e), MBC_OK);
-            assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
-        }
+        if (k % 10 == 0)
+            push_random_au(&f.m, a, b, (uint32_t)k * 40u, 200);
         mbc_anim_step(a);
         mbc_anim_step(b);
         mbc_anim_deform(a);
