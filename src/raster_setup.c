@@ -285,16 +285,7 @@ R_ALWAYS_INLINE void tri_uv(const mbc_render *r, uint32_t ref, const r_mesh *m, 
             v[k] = uv[1];
         }
     } else {
-        uint32_t flags = m->tri_flags ? m->tri_flags[ref - m->tbase] : 0u;
-        for (k = 0; k < 3; k++) {
-            const uint16_t *uv = m->uv + 2u * t[k];
-            u[k] = (int32_t)uv[0] + (int32_t)((flags >> k) & 1u) * 65536;
-            v[k] = uv[1];
-        }
-        if (flags & MBC_UV_POLE_MASK) {
-            int q = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
-            u[q] = (u[(q + 1) % 3] + u[(q + 2) % 3]) / 2;
-        }
+        r_corner_uv(m->uv, t, m->tri_flags ? m->tri_flags[ref - m->tbase] : 0u, u, v);
     }
 }
 

@@ -244,22 +244,6 @@ void r_clip_triangle(mbc_render *r, const mbc_q16_t eye[3][3], const int32_t u[3
 
 /* ---- Meshes --------------------------------------------------------------------- */
 
-/* Corner texture coordinates of a triangle with its seam/pole corrections. */
-static void corner_uv(const uint16_t *uv, const uint16_t idx[3], unsigned flags, int32_t u[3],
-                      int32_t v[3])
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = uv ? (int32_t)uv[2 * idx[k]] + ((flags >> k) & 1 ? 65536 : 0) : 0;
-        v[k] = uv ? (int32_t)uv[2 * idx[k] + 1] : 0;
-    }
-    if (flags & MBC_UV_POLE_MASK) {
-        int p = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
-        if (p < 3)
-            u[p] = (u[(p + 1) % 3] + u[(p + 2) % 3]) / 2;
-    }
-}
-
 int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
 {
     uint32_t i, nv, base, ntri0, npool0, nptri0, culled = 0, rejected = 0;
@@ -381,7 +365,10 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
                         for (j = 0; j < 3; j++)
                             eye[k][j] = p[j];
                 }
-                corner_uv(m->uv, t, m->tri_flags ? m->tri_flags[i] : 0, u, v);
+                if (m->uv)
+                    r_corner_uv(m->uv, t, m->tri_flags ? m->tri_flags[i] : 0u, u, v);
+                else
+                    u[0] = u[1] = u[2] = v[0] = v[1] = v[2] = 0;   /* untextured */
                 l[0] = r->vlight[a];
                 l[1] = r->vlight[b];
                 l[2] = r->vlight[c];

@@ -297,6 +297,24 @@ static inline uint32_t r_rcp_q23(uint32_t w_q30)
 #else
 #define R_PIX_INLINE static inline
 #endif
+/* Texture coordinates of a mesh triangle's corners idx (uv: 2 a vertex, not
+ * NULL): u with the seam correction (+1 texture width for MBC_UV_SEAM(k)) and
+ * the pole one (the mean of the other two corners, MBC_UV_POLE_MASK: 1..3),
+ * and v. Used by the set-up and, for triangles to clip, by add_mesh. */
+R_PIX_INLINE void r_corner_uv(const uint16_t *uv, const uint16_t idx[3], uint32_t flags, int32_t u[3],
+                              int32_t v[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = (int32_t)uv[2u * idx[k]] + (int32_t)((flags >> k) & 1u) * 65536;
+        v[k] = uv[2u * idx[k] + 1u];
+    }
+    if (flags & MBC_UV_POLE_MASK) {
+        int q = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
+        u[q] = (u[(q + 1) % 3] + u[(q + 2) % 3]) / 2;
+    }
+}
+
 R_PIX_INLINE uint32_t r_565_to_888(uint16_t c)
 {
     uint32_t r = (c >> 11) & 31u, g = (c >> 5) & 63u, b = c & 31u;
