@@ -41,26 +41,26 @@ void bs_sctx_init(bs_sctx *c)
 int bs_uint(bs_io *io, bs_uctx *c, uint32_t *v)
 {
     uint32_t x = 0, k = 0, i;
-    if (io->encoding) {
+    if (BS_ENCODING(io)) {
         if (*v > BS_UINT_MAX)
             return MBC_EVALUE;
         x = *v + 1;
         while ((x >> (k + 1)) != 0)
             k++;
         for (i = 0; i < k; i++)
-            io->bit(io, &c->pfx[i < 7 ? i : 7], 1);
+            BS_BIT(io, &c->pfx[i < 7 ? i : 7], 1);
         if (k < BS_UINT_MAXK)
-            io->bit(io, &c->pfx[k < 7 ? k : 7], 0);
+            BS_BIT(io, &c->pfx[k < 7 ? k : 7], 0);
     } else {
-        while (k < BS_UINT_MAXK && io->bit(io, &c->pfx[k < 7 ? k : 7], 0))
+        while (k < BS_UINT_MAXK && BS_BIT(io, &c->pfx[k < 7 ? k : 7], 0))
             k++;
     }
     if (k > 0) {
         /* mantissa: the k bits below the leading one of v + 1 */
-        uint32_t b = io->bit(io, &c->msb[k < 8 ? k - 1 : 7], (int)((x >> (k - 1)) & 1u));
+        uint32_t b = BS_BIT(io, &c->msb[k < 8 ? k - 1 : 7], (int)((x >> (k - 1)) & 1u));
         uint32_t m = b;
         for (i = k - 1; i-- > 0;)
-            m = (m << 1) | (uint32_t)io->raw(io, (int)((x >> i) & 1u));
+            m = (m << 1) | (uint32_t)BS_RAW(io, (int)((x >> i) & 1u));
         x = (1u << k) | m;
     } else {
         x = 1;
@@ -73,19 +73,19 @@ int bs_sint(bs_io *io, bs_sctx *c, int32_t *v)
 {
     uint32_t mag = 0;
     int nz, neg = 0;
-    if (io->encoding) {
+    if (BS_ENCODING(io)) {
         if (*v > BS_SINT_MAX || *v < -BS_SINT_MAX)
             return MBC_EVALUE;
         neg = *v < 0;
         mag = neg ? (uint32_t)(-*v) : (uint32_t)*v;
     }
-    nz = io->bit(io, &c->nz, mag != 0);
+    nz = BS_BIT(io, &c->nz, mag != 0);
     if (!nz) {
         *v = 0;
         return MBC_OK;
     }
-    neg = io->bit(io, &c->sign, neg);
-    mag -= io->encoding ? 1u : 0u;
+    neg = BS_BIT(io, &c->sign, neg);
+    mag -= BS_ENCODING(io) ? 1u : 0u;
     (void)bs_uint(io, &c->mag, &mag);   /* in range by construction */
     mag += 1;
     *v = neg ? -(int32_t)mag : (int32_t)mag;
@@ -96,7 +96,7 @@ void bs_rawbits(bs_io *io, uint32_t *v, unsigned n)
 {
     uint32_t x = 0;
     while (n--)
-        x = (x << 1) | (uint32_t)io->raw(io, (int)((*v >> n) & 1u));
+        x = (x << 1) | (uint32_t)BS_RAW(io, (int)((*v >> n) & 1u));
     *v = x;
 }
 
@@ -104,6 +104,6 @@ void bs_tree(bs_io *io, mbc_bitmodel *m, unsigned n, uint32_t *v)
 {
     uint32_t node = 1, i;
     for (i = n; i-- > 0;)
-        node = (node << 1) | (uint32_t)io->bit(io, &m[node], (int)((*v >> i) & 1u));
+        node = (node << 1) | (uint32_t)BS_BIT(io, &m[node], (int)((*v >> i) & 1u));
     *v = node - (1u << n);
 }

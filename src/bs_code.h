@@ -19,6 +19,19 @@ struct bs_io {
     int encoding;
 };
 
+/* A receiver-only build (-DMBC_BS_DECODE_ONLY, the firmware) has no writer:
+ * every coding call is the range decoder's, called directly, and the
+ * encoder's branches of the shared syntax fold away. */
+#if defined(MBC_BS_DECODE_ONLY)
+#define BS_ENCODING(io) 0
+#define BS_BIT(io, m, b) ((void)(b), mbc_rd_bit(&((bs_rdio *)(void *)(io))->rd, (m)))
+#define BS_RAW(io, b) ((void)(b), mbc_rd_raw_bit(&((bs_rdio *)(void *)(io))->rd))
+#else
+#define BS_ENCODING(io) ((io)->encoding)
+#define BS_BIT(io, m, b) ((io)->bit((io), (m), (b)))
+#define BS_RAW(io, b) ((io)->raw((io), (b)))
+#endif
+
 /* The receiver's io: a range decoder. */
 typedef struct bs_rdio {
     bs_io io;

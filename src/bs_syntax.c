@@ -69,13 +69,13 @@ int bs_seg_type(bs_io *io, bs_coder *c, uint32_t *type)
 static int code_time(bs_io *io, bs_coder *c, uint32_t *tick)
 {
     uint32_t dt = 0;
-    if (io->encoding) {
+    if (BS_ENCODING(io)) {
         if (*tick < c->pred.tick)
             return MBC_EVALUE;
         dt = *tick - c->pred.tick;
     }
     TRY(bs_uint(io, &c->ctx.dt, &dt));
-    if (!io->encoding) {
+    if (!BS_ENCODING(io)) {
         if (dt > BS_MAX_TICK - c->pred.tick)
             return MBC_EVALUE;
         *tick = c->pred.tick + dt;
@@ -87,7 +87,7 @@ static int code_time(bs_io *io, bs_coder *c, uint32_t *tick)
 /* Duration: a flag "same as the previous event's", else the value. */
 static int code_duration(bs_io *io, bs_coder *c, uint32_t *dur)
 {
-    int same = io->bit(io, &c->ctx.same_dur, io->encoding && *dur == c->pred.dur);
+    int same = BS_BIT(io, &c->ctx.same_dur, BS_ENCODING(io) && *dur == c->pred.dur);
     if (same)
         *dur = c->pred.dur;
     else
@@ -103,13 +103,13 @@ int bs_seg_au(bs_io *io, bs_coder *c, const bs_limits *lim, bs_face_q *e)
     TRY(code_time(io, c, &e->tick));
     /* AU index relative to the one after the previous AU event: a tracker
      * sends the AUs of one instant in ascending order, so gap is mostly 0. */
-    if (io->encoding) {
+    if (BS_ENCODING(io)) {
         if (e->index >= lim->au_count)
             return MBC_EINDEX;
         gap = (int32_t)e->index - (c->pred.last_au + 1);
     }
     TRY(bs_sint(io, &c->ctx.au_gap, &gap));
-    if (!io->encoding) {
+    if (!BS_ENCODING(io)) {
         int32_t idx = c->pred.last_au + 1 + gap;
         if (idx < 0 || (uint32_t)idx >= lim->au_count)
             return MBC_EINDEX;
@@ -119,7 +119,7 @@ int bs_seg_au(bs_io *io, bs_coder *c, const bs_limits *lim, bs_face_q *e)
     /* Value: predicted by this AU's previous value in the packet, or by
      * its stationary value; the two cases have their own models. */
     pred = c->pred.au_seen[i] ? c->pred.au_q[i] : lim->au_stat_q[i];
-    if (io->encoding)
+    if (BS_ENCODING(io))
         r = e->q - pred;
     TRY(bs_sint(io, c->pred.au_seen[i] ? &c->ctx.au_next : &c->ctx.au_first, &r));
     e->q = pred + r;
@@ -134,12 +134,12 @@ int bs_seg_fep(bs_io *io, bs_coder *c, const bs_limits *lim, bs_face_q *e)
 {
     int32_t r = 0;
     TRY(code_time(io, c, &e->tick));
-    if (io->encoding && e->index >= lim->fep_count)
+    if (BS_ENCODING(io) && e->index >= lim->fep_count)
         return MBC_EINDEX;
     TRY(bs_uint(io, &c->ctx.fep_idx, &e->index));
     if (e->index >= lim->fep_count)
         return MBC_EINDEX;
-    if (io->encoding)
+    if (BS_ENCODING(io))
         r = e->q - c->pred.fep_q;
     TRY(bs_sint(io, &c->ctx.fep_val, &r));
     e->q = c->pred.fep_q + r;
@@ -153,7 +153,7 @@ int bs_seg_motion(bs_io *io, bs_coder *c, const bs_limits *lim, bs_motion_q *e)
     uint32_t mask = 0, i;
     TRY(code_time(io, c, &e->tick));
     for (i = 0; i < 5; i++)
-        mask |= (uint32_t)io->bit(io, &c->ctx.mask[i], (int)((e->mask >> i) & 1u)) << i;
+        mask |= (uint32_t)BS_BIT(io, &c->ctx.mask[i], (int)((e->mask >> i) & 1u)) << i;
     e->mask = mask;
     for (i = 0; i < BS_CHANNELS; i++) {
         unsigned g = bs_channel_group(i);
@@ -165,16 +165,16 @@ int bs_seg_motion(bs_io *io, bs_coder *c, const bs_limits *lim, bs_motion_q *e)
         }
         /* "from" usually continues where this channel's previous event went. */
         if (c->pred.m_seen[i])
-            same = io->bit(io, &c->ctx.from_same[g], io->encoding && e->from[i] == c->pred.m_to[i]);
+            same = BS_BIT(io, &c->ctx.from_same[g], BS_ENCODING(io) && e->from[i] == c->pred.m_to[i]);
         if (same) {
             e->from[i] = c->pred.m_to[i];
         } else {
-            if (io->encoding)
+            if (BS_ENCODING(io))
                 r = e->from[i] - lim->neutral_q[i];
             TRY(bs_sint(io, &c->ctx.m_abs[g], &r));
             e->from[i] = lim->neutral_q[i] + r;
         }
-        if (io->encoding)
+        if (BS_ENCODING(io))
             d = e->to[i] - e->from[i];
         TRY(bs_sint(io, &c->ctx.m_delta[g], &d));
         e->to[i] = e->from[i] + d;
@@ -190,16 +190,16 @@ int bs_seg_motion(bs_io *io, bs_coder *c, const bs_limits *lim, bs_motion_q *e)
 static int code_moving(bs_io *io, mbc_bitmodel *flag, bs_sctx *to_ctx, bs_coder *c, uint32_t *prev_left,
                        int32_t now, int32_t *to, uint32_t *left)
 {
-    uint32_t left_m1 = io->encoding && *left ? *left - 1 : 0;
-    int32_t d = io->encoding ? *to - now : 0;
-    if (!io->bit(io, flag, io->encoding && *left > 0)) {
+    uint32_t left_m1 = BS_ENCODING(io) && *left ? *left - 1 : 0;
+    int32_t d = BS_ENCODING(io) ? *to - now : 0;
+    if (!BS_BIT(io, flag, BS_ENCODING(io) && *left > 0)) {
         *to = now;
         *left = 0;
         return MBC_OK;
     }
     TRY(bs_sint(io, to_ctx, &d));
     if (!prev_left || !*prev_left ||
-        !io->bit(io, &c->ctx.rf_same_left, io->encoding && *left == *prev_left)) {
+        !BS_BIT(io, &c->ctx.rf_same_left, BS_ENCODING(io) && *left == *prev_left)) {
         TRY(bs_uint(io, &c->ctx.rf_left, &left_m1));
         if (left_m1 >= BS_MAX_LEFT)
             return MBC_EVALUE;
@@ -223,7 +223,7 @@ int bs_seg_refresh(bs_io *io, bs_coder *c, const bs_limits *lim, bs_refresh_q *r
         return MBC_ECOUNT;
     c->pred.rf_left = 0;
     for (i = r->au_first; i < r->au_first + r->au_n; i++) {
-        int32_t d = io->encoding ? r->au[i] - lim->au_stat_q[i] : 0;
+        int32_t d = BS_ENCODING(io) ? r->au[i] - lim->au_stat_q[i] : 0;
         TRY(bs_sint(io, &c->ctx.rf_au, &d));
         r->au[i] = lim->au_stat_q[i] + d;
         TRY(code_moving(io, &c->ctx.rf_moving, &c->ctx.rf_dst, c, &c->pred.rf_left, r->au[i], &r->au_dst[i],
@@ -233,13 +233,13 @@ int bs_seg_refresh(bs_io *io, bs_coder *c, const bs_limits *lim, bs_refresh_q *r
         return MBC_OK;
     for (i = 0; i < BS_CHANNELS; i++) {
         unsigned g = bs_channel_group(i);
-        int32_t d = io->encoding ? r->pose[i] - lim->neutral_q[i] : 0;
+        int32_t d = BS_ENCODING(io) ? r->pose[i] - lim->neutral_q[i] : 0;
         TRY(bs_sint(io, &c->ctx.rf_pose[g], &d));
         r->pose[i] = lim->neutral_q[i] + d;
         TRY(code_moving(io, &c->ctx.rf_pmoving[g], &c->ctx.rf_to[g], c, NULL, r->pose[i], &r->pose_to[i],
                         &r->pose_left[i]));
     }
-    r->resting = (uint32_t)io->bit(io, &c->ctx.rf_resting, io->encoding && r->resting);
+    r->resting = (uint32_t)BS_BIT(io, &c->ctx.rf_resting, BS_ENCODING(io) && r->resting);
     TRY(bs_uint(io, &c->ctx.rf_left, &r->busy_left));
     if (r->busy_left > BS_MAX_LEFT)
         return MBC_EVALUE;
@@ -255,7 +255,7 @@ int bs_seg_refresh(bs_io *io, bs_coder *c, const bs_limits *lim, bs_refresh_q *r
 int bs_seg_shape(bs_io *io, bs_coder *c, const bs_limits *lim, bs_shape_q *s)
 {
     uint32_t count_m1 = s->count - 1, ctrl_m1 = s->controls - 1;
-    if (io->encoding && (s->count < 1 || s->count > MBC_BS_MAX_SHAPE_PIECES || s->controls < 1 ||
+    if (BS_ENCODING(io) && (s->count < 1 || s->count > MBC_BS_MAX_SHAPE_PIECES || s->controls < 1 ||
                          s->controls > lim->vertex_count))
         return MBC_ECOUNT;
     bs_rawbits(io, &s->gen, 8);
@@ -280,7 +280,7 @@ int bs_shape_ctrl(bs_io *io, bs_coder *c, const bs_limits *lim, uint32_t *vertex
 {
     uint32_t gap = 0, k;
     uint32_t next = (uint32_t)(c->pred.shape_vertex + 1);
-    if (io->encoding) {
+    if (BS_ENCODING(io)) {
         if (*vertex < next || *vertex >= lim->vertex_count)
             return MBC_EINDEX;
         gap = *vertex - next;
@@ -300,7 +300,7 @@ int bs_seg_texture(bs_io *io, bs_coder *c, const bs_limits *lim, bs_tex_q *t)
     if (lim->tex_pieces == 0)
         return MBC_ESTATE;
     bs_rawbits(io, &t->gen, 8);
-    if (io->encoding && t->piece >= lim->tex_pieces)
+    if (BS_ENCODING(io) && t->piece >= lim->tex_pieces)
         return MBC_EINDEX;
     TRY(bs_uint(io, &c->ctx.misc, &t->piece));
     if (t->piece >= lim->tex_pieces)
