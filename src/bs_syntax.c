@@ -5,43 +5,16 @@
 
 #define TRY(x) do { int rc_ = (x); if (rc_ < 0) return rc_; } while (0)
 
+/* Every member of bs_ctx is made of mbc_bitmodel (size 4, alignment 2: no
+ * padding anywhere), so the context models are one array of them. */
+typedef char bs_ctx_is_models_[sizeof(bs_ctx) % sizeof(mbc_bitmodel) == 0 ? 1 : -1];
+
 void bs_coder_init(bs_coder *c, uint32_t packet_tick, const bs_limits *lim)
 {
-    bs_ctx *x = &c->ctx;
-    unsigned i, k;
-    for (i = 0; i < 8; i++)
-        mbc_bitmodel_init(&x->type[i]);
-    bs_uctx_init(&x->dt);
-    bs_uctx_init(&x->dur);
-    bs_uctx_init(&x->hold);
-    bs_uctx_init(&x->fep_idx);
-    bs_uctx_init(&x->misc);
-    bs_uctx_init(&x->vgap);
-    mbc_bitmodel_init(&x->same_dur);
-    bs_sctx_init(&x->au_gap);
-    bs_sctx_init(&x->au_first);
-    bs_sctx_init(&x->au_next);
-    bs_sctx_init(&x->fep_val);
-    for (i = 0; i < 5; i++)
-        mbc_bitmodel_init(&x->mask[i]);
-    for (i = 0; i < 3; i++) {
-        mbc_bitmodel_init(&x->from_same[i]);
-        bs_sctx_init(&x->m_abs[i]);
-        bs_sctx_init(&x->m_delta[i]);
-        bs_sctx_init(&x->rf_pose[i]);
-        bs_sctx_init(&x->rf_to[i]);
-        mbc_bitmodel_init(&x->rf_pmoving[i]);
-    }
-    bs_sctx_init(&x->rf_au);
-    bs_sctx_init(&x->rf_dst);
-    mbc_bitmodel_init(&x->rf_moving);
-    mbc_bitmodel_init(&x->rf_resting);
-    mbc_bitmodel_init(&x->rf_same_left);
-    bs_uctx_init(&x->rf_left);
-    bs_sctx_init(&x->disp);
-    for (i = 0; i < 2; i++)
-        for (k = 0; k < 3; k++)
-            bs_sctx_init(&x->tex[i][k]);
+    mbc_bitmodel *m = (mbc_bitmodel *)(void *)&c->ctx;
+    unsigned i;
+    for (i = 0; i < sizeof(bs_ctx) / sizeof(mbc_bitmodel); i++)
+        mbc_bitmodel_init(&m[i]);
     c->pred.tick = packet_tick;
     c->pred.dur = 0;
     c->pred.last_au = -1;

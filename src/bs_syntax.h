@@ -24,7 +24,8 @@ enum bs_seg_type {
 /* Longest time left of a transition at a refresh point (as event durations). */
 #define BS_MAX_LEFT (1u << 20)
 
-/* Context models of one packet: all start at p0 = 1/2, n = 0. */
+/* Context models of one packet: all start at p0 = 1/2, n = 0. Members are
+ * mbc_bitmodel and structs of them only: bs_coder_init sets them as one array. */
 typedef struct bs_ctx {
     mbc_bitmodel type[8];
     bs_uctx dt, dur, hold, fep_idx, misc, vgap;
