@@ -22,6 +22,22 @@ void bs_rdio_init(bs_rdio *r, const uint8_t *buf, size_t len)
     mbc_rd_init(&r->rd, buf, len);
 }
 
+void bs_uctx_init(bs_uctx *c)
+{
+    unsigned i;
+    for (i = 0; i < 8; i++) {
+        mbc_bitmodel_init(&c->pfx[i]);
+        mbc_bitmodel_init(&c->msb[i]);
+    }
+}
+
+void bs_sctx_init(bs_sctx *c)
+{
+    mbc_bitmodel_init(&c->nz);
+    mbc_bitmodel_init(&c->sign);
+    bs_uctx_init(&c->mag);
+}
+
 int bs_uint(bs_io *io, bs_uctx *c, uint32_t *v)
 {
     uint32_t x = 0, k = 0, i;

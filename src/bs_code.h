@@ -56,6 +56,9 @@ typedef struct bs_sctx {
     bs_uctx mag;
 } bs_sctx;
 
+/* Models at p0 = 1/2, n = 0 (bs_coder_init sets a packet's all at once). */
+void bs_uctx_init(bs_uctx *c);
+void bs_sctx_init(bs_sctx *c);
 /* Code *v (encoding: must be in range, else MBC_EVALUE and nothing is
  * coded; decoding: result stored). Returns MBC_OK or MBC_EVALUE. */
 int bs_uint(bs_io *io, bs_uctx *c, uint32_t *v);
