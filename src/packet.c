@@ -8,16 +8,19 @@ static uint32_t rd_u24(const uint8_t *p)
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16);
 }
 
-/* Bitwise (no table: 16 bytes of code matter more than speed on ~100-byte packets). */
+/* A byte at a time without a table: the bit loop's eight shifts of the
+ * polynomial x^16 + x^12 + x^5 + 1 folded into three shifted XORs (a few
+ * instructions a byte instead of ~35, no more code). */
 uint16_t mbc_bs_crc16(const uint8_t *p, size_t n)
 {
     uint32_t crc = 0xFFFFu;
     size_t i;
-    int b;
     for (i = 0; i < n; i++) {
-        crc ^= (uint32_t)p[i] << 8;
-        for (b = 0; b < 8; b++)
-            crc = (crc & 0x8000u) ? ((crc << 1) ^ 0x1021u) & 0xFFFFu : (crc << 1) & 0xFFFFu;
+        crc = ((crc >> 8) | (crc << 8)) & 0xFFFFu;
+        crc ^= p[i];
+        crc ^= (crc & 0xFFu) >> 4;
+        crc ^= (crc << 12) & 0xFFFFu;
+        crc ^= (crc & 0xFFu) << 5;
     }
     return (uint16_t)crc;
 }

@@ -327,11 +327,39 @@ static void test_integer_ranges(void **state)
     }
 }
 
+/* CRC-16/CCITT-FALSE bit by bit, as its definition reads */
+static uint16_t crc16_bitwise(const uint8_t *p, size_t n)
+{
+    uint32_t crc = 0xFFFFu;
+    size_t i;
+    int b;
+    for (i = 0; i < n; i++) {
+        crc ^= (uint32_t)p[i] << 8;
+        for (b = 0; b < 8; b++)
+            crc = (crc & 0x8000u) ? ((crc << 1) ^ 0x1021u) & 0xFFFFu : (crc << 1) & 0xFFFFu;
+    }
+    return (uint16_t)crc;
+}
+
 static void test_crc16(void **state)
 {
+    uint8_t buf[300];
+    uint32_t seed = 7u;
+    int t;
+    size_t i, n;
     (void)state;
     assert_int_equal(mbc_bs_crc16((const uint8_t *)"123456789", 9), 0x29B1);
     assert_int_equal(mbc_bs_crc16(NULL, 0), 0xFFFF);
+    /* the byte-wise form equals the definition on random data */
+    for (t = 0; t < 2000; t++) {
+        seed = seed * 1103515245u + 12345u;
+        n = (seed >> 16) % sizeof(buf);
+        for (i = 0; i < n; i++) {
+            seed = seed * 1103515245u + 12345u;
+            buf[i] = (uint8_t)(seed >> 16);
+        }
+        assert_int_equal(mbc_bs_crc16(buf, n), crc16_bitwise(buf, n));
+    }
 }
 
 int main(void)
