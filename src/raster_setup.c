@@ -300,6 +300,8 @@ R_ALWAYS_INLINE void tctx_constants(const mbc_render *r, r_tctx *c)
     c->shu = (uint8_t)(31 - r->tex.log2_width);
     c->shv = (uint8_t)(31 - r->tex.log2_height);
     c->zc = r->zc;
+    c->ux_q28 = c->ux >> 16;
+    c->vx_q28 = c->vx >> 16;
 }
 
 int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3])
@@ -424,12 +426,11 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
               (int32_t)(((int64_t)tv[k1] * s1->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
         tctx_constants(r, &c);
-        c.ux_q28 = c.ux >> 16;
-        c.vx_q28 = c.vx >> 16;
-        /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
-        c.wx = -(((pzx >> 14) * (int64_t)(r->zc >> 8)) >> 25);
-        if (c.wx > INT32_MAX) c.wx = INT32_MAX;
-        if (c.wx < -INT32_MAX) c.wx = -INT32_MAX;
+        {
+            /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
+            int64_t wx = -(((pzx >> 14) * (int64_t)(r->zc >> 8)) >> 25);
+            c.wx = (int32_t)(wx > INT32_MAX ? INT32_MAX : wx < -INT32_MAX ? -INT32_MAX : wx);
+        }
         /* longest segment with |a k| <= 1/16 for a = w_x / w anywhere in the
          * triangle (w is smallest at a corner) */
         {
@@ -440,7 +441,7 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
             int32_t lo, hi, margin; /* v texels Q20: below 2^30 */
             if (s2->w_q30 < wmin) wmin = s2->w_q30;
             rcpmax = r_rcp_q23(wmin);
-            amax = ((c.wx < 0 ? -c.wx : c.wx) * rcpmax) >> 23;
+            amax = ((int64_t)(c.wx < 0 ? -c.wx : c.wx) * rcpmax) >> 23;
             c.mlim = amax <= ((int64_t)1 << 24) ? R_SEG : (int32_t)mbc_sdiv64((int64_t)1 << 28, amax);
             if (c.mlim > R_SEG) c.mlim = R_SEG;
             /* v over the triangle lies between its corner values; the steps stay
@@ -553,7 +554,7 @@ done:
         out->lower = (uint8_t)lower;
         out->i1 = (uint16_t)i1;
         out->i2 = (uint16_t)i2;
-        out->ref = ref;
+        out->ref = (uint16_t)ref;
     }
     return keep | setup;
 none:

@@ -334,7 +334,7 @@ R_ALWAYS_INLINE int segment(const r_tctx *t, const knot *k, int32_t m,
                             int32_t *du, int32_t *ddu, int32_t *dv, int32_t *ddv)
 {
     const int32_t vmax = ((t->hmax + 1) << R_TEXF) - 1 - VMARGIN;
-    int64_t a = (t->wx * k->rcp) >> 23;  /* w_x / w, Q32 per pixel */
+    int64_t a = ((int64_t)t->wx * k->rcp) >> 23;  /* w_x / w, Q32 per pixel */
     int64_t su, sv, sau, sav, vend;
 
     if ((a < 0 ? -a : a) * m > ((int64_t)1 << 28))

@@ -194,17 +194,19 @@ typedef struct r_tctx {
     /* the triangle's own values (up to tex: what the set-up cache keeps) */
     int64_t u, ux, uy;
     int64_t v, vx, vy;
-    int64_t wx;                         /* d(w / 2^30)/dx, Q32 per pixel (|wx| <= 2^31) */
-    int64_t ux_q28, vx_q28;             /* ux, vx without the extra bits */
     int32_t c0, r0;
     uint32_t z_q15;
     int32_t dz_q15, zy_q15;             /* per pixel along a row, a column */
     int32_t l_q16, dl_q16, ly_q16;
+    int32_t wx;                         /* d(w / 2^30)/dx, Q32 per pixel, clamped to
+                                           +-INT32_MAX */
     int32_t mlim;                       /* segments of up to mlim + 1 pixels keep
                                            |k w_x / w| <= 1/16 anywhere in the triangle */
     int32_t vsafe;                      /* 1: v cannot leave the texture (no checks) */
     int32_t mfast;                      /* spans of up to mfast + 1 pixels are within the
                                            Taylor bound everywhere (no per-span check) */
+    /* derived from the above (set again for a continued triangle) */
+    int64_t ux_q28, vx_q28;             /* ux, vx without the extra bits */
     /* the texture and camera constants the spans need, copied here: the
      * pixel stores could alias the renderer's fields (reloads per span) */
     const uint8_t *tex;
@@ -220,18 +222,18 @@ typedef struct r_tctx {
 /* A triangle that continues into the next band, as the set-up left it at
  * the end of this one (raster_setup.c): set-ups saved for the next band in
  * the renderer's continuation cache. */
-#define R_TCTX_OWN offsetof(r_tctx, tex)
+#define R_TCTX_OWN offsetof(r_tctx, ux_q28)
 typedef struct r_cont {
     int64_t c[(R_TCTX_OWN + 7) / 8];    /* the first R_TCTX_OWN bytes of its r_tctx: its
                                            planes and bounds (the frame's constants and the
                                            band's rows are set again) */
     r_edge el, es;                      /* long and short edge at the band's last row */
     int32_t midl, bot;                  /* last rows of the upper part and of the triangle */
-    uint32_t ref;                       /* the triangle, or R_NO_REF */
+    uint16_t ref;                       /* the triangle, or R_NO_REF */
     uint16_t i1, i2;                    /* vertex slots of the middle and bottom corners */
     uint8_t mid_left, lower;            /* es is v1-v2 (lower part) */
 } r_cont;
-#define R_NO_REF 0xFFFFFFFFu
+#define R_NO_REF 0xFFFFu                /* above every reference (< R_REF_POOL + the pool) */
 
 /* Rows [ra, rb] of a triangle between two edges (raster_span.c). */
 typedef void (*r_rows_fn)(const struct mbc_render *r, const r_tctx *t, r_edge *left,
