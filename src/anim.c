@@ -23,10 +23,11 @@ size_t mbc_anim_size_for(const mbc_model *m)
     return sizeof(mbc_anim) + (size_t)m->vertex_count * ANIM_BYTES_PER_VERTEX + (size_t)m->au_count * sizeof(anim_au);
 }
 
-size_t mbc_anim_size_shared(const mbc_model *m)
+size_t mbc_anim_size_shared(const mbc_model *m, int positions_too)
 {
     size_t n = mbc_anim_size_for(m);
-    return n ? n - (size_t)m->vertex_count * ANIM_NORMAL_BYTES : 0;
+    return n ? n - (size_t)m->vertex_count * (ANIM_NORMAL_BYTES + (positions_too ? ANIM_POSITION_BYTES : 0))
+             : 0;
 }
 
 /* Cache each AU's rest vector D = V_effect - V_attach (eq 6.3-6.5) from
@@ -61,7 +62,8 @@ static uint32_t count_max_faces(mbc_anim *a)
     return most;
 }
 
-static int init_engine(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps, int32_t *nacc_ext)
+static int init_engine(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps, int32_t *nacc_ext,
+                       mbc_q16_t *pos_ext)
 {
     uint32_t i;
     mbc_jaw_info jaw;
@@ -69,9 +71,10 @@ static int init_engine(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fp
         return MBC_EINVAL;
     if (m->au_count > MBC_MODEL_MAX_AUS)
         return MBC_ELIMIT;
-    if (size < (nacc_ext ? mbc_anim_size_shared(m) : mbc_anim_size_for(m)))
+    if (size < (nacc_ext ? mbc_anim_size_shared(m, pos_ext != NULL) : mbc_anim_size_for(m)))
         return MBC_ESMALL;
     a->nacc_ext = nacc_ext;
+    a->pos_ext = pos_ext;
     a->model = *m;
     a->fps = fps;
     a->frame = 0;
@@ -113,16 +116,23 @@ static int init_engine(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fp
 
 int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps)
 {
-    return init_engine(a, size, m, fps, NULL);
+    return init_engine(a, size, m, fps, NULL, NULL);
 }
 
 int mbc_anim_init_shared(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps,
-                         void *normal_mem, size_t normal_bytes)
+                         void *normal_mem, size_t normal_bytes, void *position_mem,
+                         size_t position_bytes)
 {
     if (!normal_mem || ((uintptr_t)normal_mem & 3u) != 0 || !m ||
         normal_bytes < (size_t)m->vertex_count * ANIM_NORMAL_BYTES)
         return MBC_EINVAL;
-    return init_engine(a, size, m, fps, (int32_t *)normal_mem);
+    if (position_mem && (((uintptr_t)position_mem & 3u) != 0 ||
+                         position_bytes < (size_t)m->vertex_count * ANIM_POSITION_BYTES))
+        return MBC_EINVAL;
+    if (position_mem && (uint8_t *)position_mem < (uint8_t *)normal_mem + normal_bytes &&
+        (uint8_t *)normal_mem < (uint8_t *)position_mem + position_bytes)
+        return MBC_EINVAL;               /* the two overlap */
+    return init_engine(a, size, m, fps, (int32_t *)normal_mem, (mbc_q16_t *)position_mem);
 }
 
 int mbc_anim_set_rest(mbc_anim *a, const mbc_q16_t *xyz_q16, uint32_t vertex_count)

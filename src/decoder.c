@@ -25,8 +25,8 @@ struct mbc_decoder {
     uint8_t has_texture;
     uint8_t new_session;              /* the packet being parsed starts a new session */
     uint8_t shape_generation;
-    uint8_t normals_valid;            /* the animation engine's normals are in the vertex
-                                         cache (no frame has projected over them) */
+    uint8_t normals_valid;            /* the animation engine's normals and positions are in the
+                                         vertex cache and band memory (no frame has used them) */
     uint32_t shape_have[2];           /* pieces of the current model update received */
     uint32_t shape_count;
     uint32_t shape_iterations;
@@ -43,6 +43,15 @@ struct mbc_decoder {
 
 static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
 
+/* The deformed mesh fits the renderer's band memory (the z-buffer of a band
+ * and the set-up cache): it lives there, dead from the end of each frame's
+ * mesh addition until the next deformation, as the band memory is outside
+ * the bands. */
+static int positions_in_band_memory(const mbc_model *m, const mbc_decoder_config *c)
+{
+    return mbc_render_band_memory_size(c->width, c->band_lines) >= (size_t)m->vertex_count * 12u;
+}
+
 static int config_ok(const mbc_model *m, const mbc_decoder_config *c)
 {
     return m && c && m->base && c->width >= 2 && c->height >= 2 && c->width <= MBC_RENDER_MAX_SIZE &&
@@ -58,7 +67,8 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
 {
     size_t nv = m->vertex_count, nt = m->triangle_count;
     part[0] = align8(sizeof(mbc_decoder));
-    part[1] = align8(mbc_anim_size_shared(m));   /* normal sums: in the renderer's vertex cache */
+    /* normal sums in the renderer's vertex cache, positions in its band memory if they fit */
+    part[1] = align8(mbc_anim_size_shared(m, positions_in_band_memory(m, c)));
     part[2] = align8(mbc_render_size(c->width, c->band_lines, m->vertex_count, m->triangle_count));
     part[3] = align8(mbc_bs_parser_size_tex(c->tex_width, c->tex_height));
     part[4] = align8((size_t)c->tex_width * c->tex_height * 2u);
@@ -108,12 +118,16 @@ static int reset_person(mbc_decoder *d)
     uint32_t i;
     size_t scratch;
     int err;
-    void *normal_mem;
-    size_t normal_bytes;
+    void *normal_mem, *position_mem = NULL;
+    size_t normal_bytes, position_bytes = 0;
+    const int lend = positions_in_band_memory(&d->model, &d->cfg);
     end_pending_frame(d);
     normal_mem = mbc_render_vertex_memory(d->render, &normal_bytes);
-    if ((err = mbc_anim_init_shared(d->anim, mbc_anim_size_shared(&d->model), &d->model, d->fps,
-                                    normal_mem, normal_bytes)) != MBC_OK)
+    if (lend)
+        position_mem = mbc_render_band_memory(d->render, &position_bytes);
+    if ((err = mbc_anim_init_shared(d->anim, mbc_anim_size_shared(&d->model, lend), &d->model,
+                                    d->fps, normal_mem, normal_bytes, position_mem,
+                                    position_bytes)) != MBC_OK)
         return err;
     d->normals_valid = 1;
     d->shape_out_q16 = (mbc_q16_t *)mbc_anim_scratch(d->anim, &scratch);

@@ -25,8 +25,11 @@ static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned 
         band_lines > MBC_RENDER_MAX_SIZE || max_vertices > 65535u - MBC_RENDER_CLIP_POOL ||
         max_triangles > 65535u)
         return 0;
+    /* the band memory first: the z-buffer and the set-up cache, adjacent */
     l->zbuf = off;
     off = ALIGN8(off + (size_t)width * band_lines * sizeof(uint16_t));
+    l->cont = off;
+    off = ALIGN8(off + (size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont));
     l->vert = off;
     off = ALIGN8(off + nv * sizeof(r_vert));
     l->vlight = off;
@@ -39,8 +42,6 @@ static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned 
     off = ALIGN8(off + nt);
     l->order = off;
     off = ALIGN8(off + nt * sizeof(uint16_t));
-    l->cont = off;
-    off = ALIGN8(off + (size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont));
     l->total = off;
     return 1;
 }
@@ -234,6 +235,20 @@ void *mbc_render_vertex_memory(mbc_render *r, size_t *bytes)
         return NULL;
     *bytes = ((size_t)r->max_vertices + MBC_RENDER_CLIP_POOL) * sizeof(r_vert);
     return r->vert;
+}
+
+size_t mbc_render_band_memory_size(unsigned width, unsigned band_lines)
+{
+    layout l;
+    return make_layout(&l, width, band_lines, 0, 0) ? l.vert - l.zbuf : 0;
+}
+
+void *mbc_render_band_memory(mbc_render *r, size_t *bytes)
+{
+    if (!r || !bytes)
+        return NULL;
+    *bytes = mbc_render_band_memory_size(r->width, r->band_lines);
+    return r->zbuf;
 }
 
 int mbc_render_busy(const mbc_render *r)

@@ -1,5 +1,7 @@
 # libFuzzer targets beside tests/fuzz/fuzz_packet.c (tests/bitstream.mk):
-#   fuzz_decoder  the whole decoder: packets fed, time advanced, frames rendered
+#   fuzz_decoder  the whole decoder: packets fed, time advanced, frames rendered (built
+#                 receiver-only, -DMBC_BS_DECODE_ONLY, as the firmware; tests/test_fuzz_replay.c
+#                 replays the same harness through the full host library)
 #   fuzz_model    the model loader, every accessor, the animation engine
 # clang with -fsanitize=fuzzer,address,undefined (FUZZ_FLAGS of tests/bitstream.mk,
 # which is read before this file). docs/fuzzing.md has the long runs.
@@ -29,7 +31,7 @@ fuzz-model: $(FUZZ_BUILD)/fuzz_model
 $(FUZZ_BUILD)/fuzz_decoder: tests/fuzz/fuzz_decoder.c tests/fuzz/fuzz_decoder_harness.h $(FUZZ_DEC_CORE) \
                             $(wildcard src/*.h include/mbc/*.h)
 	@mkdir -p $(@D)
-	$(FUZZ_CMD) -o $@ $< $(FUZZ_DEC_CORE)
+	$(FUZZ_CMD) -DMBC_BS_DECODE_ONLY -o $@ $< $(FUZZ_DEC_CORE)
 $(FUZZ_BUILD)/fuzz_model: tests/fuzz/fuzz_model.c tests/fuzz/fuzz_model_harness.h $(FUZZ_MODEL_CORE) \
                           $(wildcard src/*.h include/mbc/*.h)
 	@mkdir -p $(@D)

@@ -989,36 +989,55 @@ static void push_random_au(const mbc_model *m, mbc_anim *a, mbc_anim *b, uint32_
     assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
 }
 
-/* The normal sums in caller memory (mbc_anim_init_shared): a smaller state,
- * the same positions and normals through a run of events and a person's
- * rest mesh; the normals live in that memory; bad memory is refused. */
-static void test_shared_normals(void **state)
+/* The normal sums, and with positions_too the deformed positions, in
+ * caller memory (mbc_anim_init_shared): a smaller state, the same
+ * positions and normals through a run of events and a person's rest mesh
+ * whatever the lender leaves in that memory between deformations; the
+ * normals and positions live there (the scratch too); bad memory is
+ * refused. */
+static void check_shared(int positions_too)
 {
     fixture f;
     mbc_anim *a, *b;
-    size_t nb;
-    int32_t *mem;
+    size_t nb, sz;
+    int32_t *mem, *pmem, *pos_arg;
     mbc_q16_t *rest;
     uint32_t i;
     int k;
-    (void)state;
     if (!open_or_skip(&f, "generic_head.mbm", 25)) {
         skip();
         return;
     }
     nb = 12u * f.m.vertex_count;
-    assert_int_equal(mbc_anim_size_shared(&f.m), mbc_anim_size_for(&f.m) - nb);
-    assert_int_equal(mbc_anim_size_shared(NULL), 0);
+    sz = mbc_anim_size_shared(&f.m, positions_too);
+    assert_int_equal(sz, mbc_anim_size_for(&f.m) - nb * (positions_too ? 2u : 1u));
+    assert_int_equal(mbc_anim_size_shared(NULL, positions_too), 0);
     a = fresh(&f);
-    b = scratch(mbc_anim_size_shared(&f.m));
+    b = scratch(sz);
     mem = scratch(nb + 4);
-    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, NULL, nb), MBC_EINVAL);
-    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, mem, nb - 1), MBC_EINVAL);
-    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, (uint8_t *)mem + 2, nb),
-                     MBC_EINVAL);
-    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m) - 1, &f.m, 25, mem, nb), MBC_ESMALL);
-    assert_int_equal(mbc_anim_init_shared(b, mbc_anim_size_shared(&f.m), &f.m, 25, mem, nb), MBC_OK);
+    pmem = scratch(nb + 4);
+    pos_arg = positions_too ? pmem : NULL;
+    assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, NULL, nb, pos_arg, nb), MBC_EINVAL);
+    assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, mem, nb - 1, pos_arg, nb), MBC_EINVAL);
+    assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, (uint8_t *)mem + 2, nb, pos_arg, nb), MBC_EINVAL);
+    if (positions_too) {
+        assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, mem, nb, pmem, nb - 1), MBC_EINVAL);
+        assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, mem, nb, (uint8_t *)pmem + 2, nb), MBC_EINVAL);
+        /* overlapping the normal memory */
+        assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, mem, nb, (uint8_t *)mem + nb - 4, nb),
+                         MBC_EINVAL);
+        /* the state is sized for the positions outside */
+        assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, mem, nb, NULL, 0), MBC_ESMALL);
+    }
+    assert_int_equal(mbc_anim_init_shared(b, sz - 1, &f.m, 25, mem, nb, pos_arg, nb), MBC_ESMALL);
+    assert_int_equal(mbc_anim_init_shared(b, sz, &f.m, 25, mem, nb, pos_arg, nb), MBC_OK);
     assert_ptr_equal(mbc_anim_normals_q14(b), (const int16_t *)(void *)mem);
+    if (positions_too) {
+        size_t bytes;
+        assert_ptr_equal(mbc_anim_positions(b), pmem);
+        assert_ptr_equal(mbc_anim_scratch(b, &bytes), pmem);
+        assert_true(bytes == nb);
+    }
     for (k = 0; k < 80; k++) {
         if (k % 8 == 0)
             push_random_au(&f.m, a, b, (uint32_t)k * 40u, 150);
@@ -1033,13 +1052,28 @@ static void test_shared_normals(void **state)
         mbc_anim_step(a);
         mbc_anim_step(b);
         mbc_anim_deform(a);
-        memset(mem, 0xA5, nb);        /* whatever the lender left there */
+        memset(mem, 0xA5, nb);        /* whatever the lenders left there */
+        memset(pmem, 0x5A + k, nb);
         mbc_anim_deform(b);
+        if (positions_too)
+            assert_memory_equal(mbc_anim_positions(a), pmem, nb);
         assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), nb);
         assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
         assert_memory_equal(mbc_anim_rest(a), mbc_anim_rest(b), nb);
     }
     fixture_close(&f);
+}
+
+static void test_shared_normals(void **state)
+{
+    (void)state;
+    check_shared(0);
+}
+
+static void test_shared_positions(void **state)
+{
+    (void)state;
+    check_shared(1);
 }
 
 /* The scratch the engine lends for building a rest mesh (the decoder builds
@@ -1459,6 +1493,7 @@ int main(void)
         cmocka_unit_test_teardown(test_symmetry_head, teardown),
         cmocka_unit_test_teardown(test_scratch, teardown),
         cmocka_unit_test_teardown(test_shared_normals, teardown),
+        cmocka_unit_test_teardown(test_shared_positions, teardown),
         cmocka_unit_test_teardown(test_state_transfer_octa, teardown),
         cmocka_unit_test_teardown(test_state_transfer_head, teardown),
         cmocka_unit_test_teardown(test_set_rest_octa, teardown),

@@ -393,18 +393,19 @@ static uint32_t frame_crc32(const void *p, size_t n)
 }
 
 
-/* Checksum of an animation engine's whole block (AU state, queues, pose,
- * rest and deformed mesh) but its pointer to the normal sums, which live
- * in the decoder's renderer (mbc_anim_init_shared) and differ between
- * decoders. */
+/* Checksum of an animation engine's block (AU state, queues, pose, rest
+ * mesh) but its pointers to the normal sums and the deformed positions,
+ * which live in the decoder's renderer (mbc_anim_init_shared) and differ
+ * between decoders. */
 static uint32_t anim_sum(const mbc_anim *a, const mbc_model *m)
 {
-    size_t n = mbc_anim_size_shared(m);
+    size_t n = mbc_anim_size_shared(m, a->pos_ext != NULL);
     mbc_anim *copy = malloc(n);
     uint32_t c;
     assert_non_null(copy);
     memcpy(copy, a, n);
     copy->nacc_ext = NULL;
+    copy->pos_ext = NULL;
     c = frame_crc32(copy, n);
     free(copy);
     return c;

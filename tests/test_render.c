@@ -357,6 +357,57 @@ static void test_setup_cache(void **state)
     scene_free(&s);
 }
 
+/* The band memory (mbc_render_band_memory: the band's z-buffer and the
+ * set-up cache) holds nothing outside the bands: meshes whose positions
+ * lie there are drawn as from anywhere else, frame after frame (the
+ * decoder keeps the deformed mesh there). */
+static void test_band_memory(void **state)
+{
+    scene s;
+    tr_ctx ref, c;
+    size_t bytes, need, bytes_head, i;
+    uint8_t *mem;
+    int32_t *head_eye, *ball_eye;
+    int k;
+    (void)state;
+    assert_int_equal(mbc_render_band_memory_size(QW, 16),
+                     ((2u * QW * 16u + 7u) & ~(size_t)7u) +
+                         (((size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont) + 7u) & ~(size_t)7u));
+    assert_int_equal(mbc_render_band_memory_size(0, 16), 0);
+    assert_int_equal(mbc_render_band_memory_size(QW, 0), 0);
+    assert_null(mbc_render_band_memory(NULL, &bytes));
+    scene_make(&s, -25);
+    assert_int_equal(tr_open(&ref, QW, QH, 16, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
+    scene_draw(&ref, &s, S_LIGHT);
+    assert_int_equal(tr_open(&c, QW, QH, 16, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
+    assert_null(mbc_render_band_memory(c.r, NULL));
+    mem = mbc_render_band_memory(c.r, &bytes);
+    assert_int_equal(bytes, mbc_render_band_memory_size(QW, 16));
+    assert_true(((uintptr_t)mem & 7u) == 0);
+    bytes_head = (size_t)s.head.nv * 3u * sizeof(int32_t);
+    need = bytes_head + (size_t)s.ball.nv * 3u * sizeof(int32_t);
+    assert_true(need <= bytes);
+    head_eye = s.head_eye;
+    ball_eye = s.ball_eye;
+    for (k = 0; k < 3; k++) {
+        /* whatever the last frame's bands left, then the positions */
+        for (i = 0; i < bytes; i++)
+            mem[i] = (uint8_t)(0x5A + k + i);
+        memcpy(mem, head_eye, bytes_head);
+        memcpy(mem + bytes_head, ball_eye, need - bytes_head);
+        s.head_eye = (int32_t *)(void *)mem;
+        s.ball_eye = (int32_t *)(void *)(mem + bytes_head);
+        memset(c.frame, 0, (size_t)QW * QH * 2u);
+        scene_draw(&c, &s, S_LIGHT);
+        assert_memory_equal(c.frame, ref.frame, (size_t)QW * QH * 2u);
+    }
+    s.head_eye = head_eye;
+    s.ball_eye = ball_eye;
+    tr_close(&c);
+    tr_close(&ref);
+    scene_free(&s);
+}
+
 /* A frame taller than 256 rows: the sort buckets hold several rows, so a
  * triangle may be activated a band before its first row; bands of any
  * height (with the set-up cache in play) still give the whole frame's
@@ -810,6 +861,7 @@ int main(void)
         cmocka_unit_test(test_lit_565_modulation),
         cmocka_unit_test(test_bands_equal_whole_frame),
         cmocka_unit_test(test_setup_cache),
+        cmocka_unit_test(test_band_memory),
         cmocka_unit_test(test_tall_frame_bands),
         cmocka_unit_test(test_double_buffered_bands),
         cmocka_unit_test(test_golden_frames),

@@ -85,15 +85,19 @@ size_t mbc_anim_size_for(const mbc_model *m);
 int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps);
 /* The same engine with its normal sums and normals (12 bytes a vertex) in
  * caller memory normal_mem (4-byte aligned, normal_bytes >= 12 *
- * vertex_count) instead of the state: mbc_anim_size_shared(m) bytes of
- * state. Every deformation (mbc_anim_deform, mbc_anim_set_rest, the init
- * itself) rewrites normal_mem; between deformations the caller may use it
- * for anything once it has read the normals (the decoder lends the
- * renderer's vertex cache: mbc_render_vertex_memory). A memcpy of such a
- * state shares normal_mem. MBC_EINVAL also for a bad normal_mem. */
-size_t mbc_anim_size_shared(const mbc_model *m);
+ * vertex_count) instead of the state, and, unless position_mem is NULL,
+ * its deformed positions too (position_bytes >= 12 * vertex_count, 4-byte
+ * aligned, apart from normal_mem): mbc_anim_size_shared(m, position_mem !=
+ * NULL) bytes of state. Every deformation (mbc_anim_deform,
+ * mbc_anim_set_rest, the init itself) rewrites both; between deformations
+ * the caller may use them for anything once it has read the normals and
+ * the positions (the decoder lends the renderer's vertex cache,
+ * mbc_render_vertex_memory, and band memory, mbc_render_band_memory). A
+ * memcpy of such a state shares them. MBC_EINVAL also for bad memory. */
+size_t mbc_anim_size_shared(const mbc_model *m, int positions_too);
 int mbc_anim_init_shared(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps,
-                         void *normal_mem, size_t normal_bytes);
+                         void *normal_mem, size_t normal_bytes, void *position_mem,
+                         size_t position_bytes);
 /* Replace the rest mesh (the person's model, SPEC 4): xyz_q16 holds
  * 3 * vertex_count values. The AU state and the pose are kept (a model
  * update arriving mid-expression does not reset the face). */

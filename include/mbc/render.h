@@ -238,6 +238,15 @@ int mbc_render_frame(mbc_render *r);
  * A caller may keep such per-frame data there (the decoder the animation
  * engine's normal sums: mbc_anim_init_shared). */
 void *mbc_render_vertex_memory(mbc_render *r, size_t *bytes);
+/* The band memory: the z-buffer of one band and the set-up cache, one block
+ * of mbc_render_band_memory_size(width, band_lines) bytes (8-byte aligned).
+ * Only mbc_render_band uses it, and each frame's first band starts it
+ * afresh: from a frame's last band (or mbc_render_abort) until the next
+ * frame's first band, mesh additions included, it holds nothing. A caller
+ * may keep the positions of the meshes it adds there (the decoder the
+ * animation engine's deformed mesh: mbc_anim_init_shared). */
+void *mbc_render_band_memory(mbc_render *r, size_t *bytes);
+size_t mbc_render_band_memory_size(unsigned width, unsigned band_lines);
 /* 1 while a frame's vertices are in the cache: a mesh was added and the
  * frame's last band is not rendered yet. */
 int mbc_render_busy(const mbc_render *r);

@@ -23,9 +23,9 @@
  * fails if the block is too small or more than FW_DECODER_SLACK too big, so
  * the RAM figure stays the decoder's. */
 #if UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES 117096u
+#define FW_DECODER_BYTES 111392u
 #else
-#define FW_DECODER_BYTES 116768u
+#define FW_DECODER_BYTES 111056u
 #endif
 #define FW_DECODER_SLACK 64u
 #define FW_TAIL_FRAMES 12
