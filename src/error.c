@@ -1,32 +1,40 @@
 /* mbc_strerror(): text for the codes of include/mbc/error.h. */
 #include "mbc/error.h"
 
+/* The texts of codes 0, -1, ... MBC_ERROR_MIN, then the unknown code's,
+ * one after another: a walk over them instead of a table of pointers. */
+static const char texts[] =
+    "success\0"
+    "invalid argument\0"
+    "buffer too small\0"
+    "input truncated\0"
+    "bad magic: not an mbc file\0"
+    "unsupported major version\0"
+    "CRC mismatch: data corrupted\0"
+    "buffer not 4-byte aligned\0"
+    "host is not little-endian\0"
+    "malformed header\0"
+    "malformed section table\0"
+    "required section missing\0"
+    "count out of range\0"
+    "index out of range\0"
+    "value out of range\0"
+    "exceeds a limit of this build\0"
+    "arithmetic overflow\0"
+    "malformed packet\0"
+    "invalid call in this state\0"
+    "unsupported feature\0"
+    "model not loaded or not matching\0"
+    "packet out of sequence (older than the last accepted)\0"
+    "duplicate packet\0"
+    "unknown error";
+
 const char *mbc_strerror(int err)
 {
-    switch (err) {
-    case MBC_OK: return "success";
-    case MBC_EINVAL: return "invalid argument";
-    case MBC_ESMALL: return "buffer too small";
-    case MBC_ETRUNC: return "input truncated";
-    case MBC_EMAGIC: return "bad magic: not an mbc file";
-    case MBC_EVERSION: return "unsupported major version";
-    case MBC_ECRC: return "CRC mismatch: data corrupted";
-    case MBC_EALIGN: return "buffer not 4-byte aligned";
-    case MBC_EENDIAN: return "host is not little-endian";
-    case MBC_EHEADER: return "malformed header";
-    case MBC_ESECTION: return "malformed section table";
-    case MBC_EMISSING: return "required section missing";
-    case MBC_ECOUNT: return "count out of range";
-    case MBC_EINDEX: return "index out of range";
-    case MBC_EVALUE: return "value out of range";
-    case MBC_ELIMIT: return "exceeds a limit of this build";
-    case MBC_EOVERFLOW: return "arithmetic overflow";
-    case MBC_EPACKET: return "malformed packet";
-    case MBC_ESTATE: return "invalid call in this state";
-    case MBC_EUNSUPPORTED: return "unsupported feature";
-    case MBC_EMODEL: return "model not loaded or not matching";
-    case MBC_ESEQ: return "packet out of sequence (older than the last accepted)";
-    case MBC_EDUP: return "duplicate packet";
-    default: return "unknown error";
-    }
+    const char *p = texts;
+    int n = err > 0 || err < MBC_ERROR_MIN ? 1 - MBC_ERROR_MIN : -err;
+    while (n-- > 0)
+        while (*p++ != 0)
+            ;
+    return p;
 }
