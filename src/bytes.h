@@ -5,23 +5,31 @@
 
 #include <stdint.h>
 
-static inline uint16_t mbc_rd_u16(const uint8_t *p)
+/* gcc -Os rates the byte-wise reads below dearer than a call, and called
+ * what is one load instruction */
+#if defined(__GNUC__)
+#define MBC_BYTES_INLINE static inline __attribute__((always_inline))
+#else
+#define MBC_BYTES_INLINE static inline
+#endif
+
+MBC_BYTES_INLINE uint16_t mbc_rd_u16(const uint8_t *p)
 {
     return (uint16_t)(p[0] | (p[1] << 8));
 }
 
-static inline int16_t mbc_rd_i16(const uint8_t *p)
+MBC_BYTES_INLINE int16_t mbc_rd_i16(const uint8_t *p)
 {
     uint16_t u = mbc_rd_u16(p);
     return (int16_t)(u >= 0x8000u ? (int32_t)u - 65536 : (int32_t)u);
 }
 
-static inline uint32_t mbc_rd_u32(const uint8_t *p)
+MBC_BYTES_INLINE uint32_t mbc_rd_u32(const uint8_t *p)
 {
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 
-static inline int32_t mbc_rd_i32(const uint8_t *p)
+MBC_BYTES_INLINE int32_t mbc_rd_i32(const uint8_t *p)
 {
     uint32_t u = mbc_rd_u32(p);
     return u >= 0x80000000u ? (int32_t)(u - 0x80000000u) - (int32_t)0x7fffffff - 1 : (int32_t)u;

@@ -14,14 +14,22 @@ enum {
     SZ_JAW = 32, SZ_FEP = 16, SZ_FEPE = 4, SZ_FPT = 20, SZ_CNTR = 12, SZ_NAME = 32, SZ_SHAD = 1
 };
 
-typedef struct section { uint32_t off, size, count; uint8_t present; } section;
-
+/* Where a known section is, and its record count; `present` has a bit per
+ * known tag found. */
 enum { S_NAME, S_VERT, S_TRIS, S_NBRO, S_NBRS, S_AUS, S_AUIN, S_JAW, S_JAWV,
        S_FEPS, S_FEPE, S_FPTS, S_CNTR, S_SHAD, S_KNOWN };
+typedef struct section { uint32_t off, count; } section;
+typedef struct tables { section s[S_KNOWN]; uint32_t present; } tables;
+#define HAS(t, i) (((t)->present >> (i)) & 1u)
+#define REQUIRED ((1u << S_VERT) | (1u << S_TRIS) | (1u << S_NBRO) | (1u << S_NBRS) | (1u << S_CNTR))
 
-static const char section_tags[S_KNOWN][5] = {
-    "NAME", "VERT", "TRIS", "NBRO", "NBRS", "AUS_", "AUIN", "JAW_", "JAWV",
-    "FEPS", "FEPE", "FPTS", "CNTR", "SHAD"
+/* The tags as little-endian words (one compare a tag). */
+#define TAG(a, b, c, d) ((uint32_t)(a) | (uint32_t)(b) << 8 | (uint32_t)(c) << 16 | (uint32_t)(d) << 24)
+static const uint32_t section_tags[S_KNOWN] = {
+    TAG('N', 'A', 'M', 'E'), TAG('V', 'E', 'R', 'T'), TAG('T', 'R', 'I', 'S'), TAG('N', 'B', 'R', 'O'),
+    TAG('N', 'B', 'R', 'S'), TAG('A', 'U', 'S', '_'), TAG('A', 'U', 'I', 'N'), TAG('J', 'A', 'W', '_'),
+    TAG('J', 'A', 'W', 'V'), TAG('F', 'E', 'P', 'S'), TAG('F', 'E', 'P', 'E'), TAG('F', 'P', 'T', 'S'),
+    TAG('C', 'N', 'T', 'R'), TAG('S', 'H', 'A', 'D')
 };
 static const uint8_t section_record_size[S_KNOWN] = {
     0, SZ_VERT, SZ_TRIS, SZ_NBRO, SZ_PAIR, SZ_AU, SZ_PAIR, SZ_JAW, SZ_PAIR,
@@ -30,10 +38,10 @@ static const uint8_t section_record_size[S_KNOWN] = {
 
 static int tag_index(const uint8_t *p)
 {
+    uint32_t tag = mbc_rd_u32(p);
     int i;
     for (i = 0; i < S_KNOWN; i++)
-        if (p[0] == (uint8_t)section_tags[i][0] && p[1] == (uint8_t)section_tags[i][1] &&
-            p[2] == (uint8_t)section_tags[i][2] && p[3] == (uint8_t)section_tags[i][3])
+        if (tag == section_tags[i])
             return i;
     return -1;
 }
@@ -44,8 +52,9 @@ static int coord_ok(int32_t c)
 }
 
 /* A name field: printable ASCII, at least one character, NUL-padded, and a
- * NUL before the end of the field. Copies it NUL-terminated into out. */
-static int name_ok(const uint8_t *p, uint32_t field, char *out)
+ * NUL before the end of the field. Two such fields hold the same name
+ * exactly when their bytes are the same. */
+static int name_ok(const uint8_t *p, uint32_t field)
 {
     uint32_t i, n = 0;
     while (n < field && p[n] != 0) {
@@ -58,9 +67,22 @@ static int name_ok(const uint8_t *p, uint32_t field, char *out)
     for (i = n; i < field; i++)
         if (p[i] != 0)
             return 0;
-    for (i = 0; i <= n; i++)
-        out[i] = (char)p[i];
     return 1;
+}
+
+/* Is the name field at p (checked by name_ok) the same as one of the
+ * `count` fields before it, `stride` bytes apart? */
+static int name_seen(const uint8_t *p, uint32_t count, uint32_t stride, uint32_t field)
+{
+    const uint8_t *q;
+    uint32_t k;
+    for (q = p - stride * count; q < p; q += stride) {
+        for (k = 0; k < field && q[k] == p[k]; k++)
+            ;
+        if (k == field)
+            return 1;
+    }
+    return 0;
 }
 
 static int str_eq(const char *a, const char *b)
@@ -74,7 +96,7 @@ static int str_eq(const char *a, const char *b)
 
 /* Header and section table: every offset and size inside the file, on a
  * 4-byte boundary, no two sections overlapping, no known tag twice. */
-static int read_table(const uint8_t *b, uint32_t size, unsigned flags, section *s)
+static int read_table(const uint8_t *b, uint32_t size, unsigned flags, tables *t)
 {
     uint32_t hsize = mbc_rd_u16(b + 16), nsec = mbc_rd_u16(b + 18), table_end, i, j;
     if (hsize < HEADER_SIZE || (hsize & 3u) || hsize > size)
@@ -90,8 +112,8 @@ static int read_table(const uint8_t *b, uint32_t size, unsigned flags, section *
         return MBC_ECRC;
     for (i = 0; i < nsec; i++) {
         const uint8_t *e = b + hsize + i * ENTRY_SIZE;
-        uint32_t off = mbc_rd_u32(e + 4), len = mbc_rd_u32(e + 8);
-        int t = tag_index(e);
+        uint32_t off = mbc_rd_u32(e + 4), len = mbc_rd_u32(e + 8), count = mbc_rd_u32(e + 12), rs;
+        int k = tag_index(e);
         if ((off & 3u) || off < table_end || off > size || len > size - off)
             return MBC_ESECTION;
         for (j = 0; j < i; j++) {       /* overlap with an earlier section? */
@@ -100,20 +122,26 @@ static int read_table(const uint8_t *b, uint32_t size, unsigned flags, section *
             if (len && olen && off < ooff + olen && ooff < off + len)
                 return MBC_ESECTION;
         }
-        if (t < 0)
+        if (k < 0)
             continue;                   /* newer minor version: skip what we don't know */
-        if (s[t].present)
+        if (HAS(t, k))
             return MBC_ESECTION;
-        s[t].present = 1;
-        s[t].off = off;
-        s[t].size = len;
-        s[t].count = mbc_rd_u32(e + 12);
-        if (t == S_NAME ? len != SZ_NAME
-                        : (s[t].count > len / section_record_size[t] ||
-                           s[t].count * section_record_size[t] != len))
+        t->present |= 1u << k;
+        t->s[k].off = off;
+        t->s[k].count = count;
+        /* count records of rs bytes fill the section exactly (NAME: one field) */
+        rs = section_record_size[k];
+        if (k == S_NAME ? len != SZ_NAME : (len % rs != 0 || count != len / rs))
             return MBC_ESECTION;
     }
     return MBC_OK;
+}
+
+/* Sections a and b come together: 1 when both are there, 0 when neither,
+ * MBC_EMISSING for one without the other. */
+static int pair(const tables *t, int a, int b)
+{
+    return HAS(t, a) != HAS(t, b) ? MBC_EMISSING : (int)HAS(t, a);
 }
 
 static int check_geometry(mbc_model *m, const section *s)
@@ -175,14 +203,13 @@ static int check_pairs(const mbc_model *m, uint32_t off, uint32_t count)
     return MBC_OK;
 }
 
-static int check_aus(mbc_model *m, const section *s)
+static int check_aus(mbc_model *m, const tables *t)
 {
-    uint32_t i, j;
+    const section *s = t->s;
+    uint32_t i;
     int err;
-    if (s[S_AUS].present != s[S_AUIN].present)
-        return MBC_EMISSING;
-    if (!s[S_AUS].present)
-        return MBC_OK;
+    if ((err = pair(t, S_AUS, S_AUIN)) <= 0)
+        return err;
     if (s[S_AUS].count > MBC_MODEL_MAX_AUS)
         return MBC_ELIMIT;
     m->au_count = (uint16_t)s[S_AUS].count;
@@ -194,7 +221,7 @@ static int check_aus(mbc_model *m, const section *s)
         mbc_au_info au;
         int32_t pa[3], pe[3];
         uint16_t v0, w0;
-        if (!name_ok(r, MBC_MODEL_AU_NAME_LEN, au.name))
+        if (!name_ok(r, MBC_MODEL_AU_NAME_LEN))
             return MBC_EVALUE;
         mbc_model_au(m, i, &au);
         if (au.attach >= m->vertex_count || au.effect >= m->vertex_count)
@@ -214,25 +241,20 @@ static int check_aus(mbc_model *m, const section *s)
         mbc_model_vertex(m, au.effect, pe);
         if (pa[0] == pe[0] && pa[1] == pe[1] && pa[2] == pe[2])  /* rest length 0 */
             return MBC_EVALUE;
-        for (j = 0; j < i; j++) {
-            char other[MBC_MODEL_AU_NAME_LEN + 1];
-            (void)name_ok(m->base + m->off_aus + SZ_AU * j, MBC_MODEL_AU_NAME_LEN, other);
-            if (str_eq(other, au.name))
-                return MBC_EVALUE;
-        }
+        if (name_seen(r, i, SZ_AU, MBC_MODEL_AU_NAME_LEN))
+            return MBC_EVALUE;
     }
     return MBC_OK;
 }
 
-static int check_jaw(mbc_model *m, const section *s)
+static int check_jaw(mbc_model *m, const tables *t)
 {
+    const section *s = t->s;
     mbc_jaw_info jaw;
     int64_t len2 = 0;
     int i;
-    if (s[S_JAW].present != s[S_JAWV].present)
-        return MBC_EMISSING;
-    if (!s[S_JAW].present)
-        return MBC_OK;
+    if ((i = pair(t, S_JAW, S_JAWV)) <= 0)
+        return i;
     if (s[S_JAW].count != 1 || s[S_JAWV].count > 0xffffu)
         return MBC_ECOUNT;
     m->has_jaw = 1;
@@ -253,13 +275,13 @@ static int check_jaw(mbc_model *m, const section *s)
     return check_pairs(m, m->off_jawv, m->jaw_vertex_count);
 }
 
-static int check_feps(mbc_model *m, const section *s)
+static int check_feps(mbc_model *m, const tables *t)
 {
-    uint32_t i, j, k;
-    if (s[S_FEPS].present != s[S_FEPE].present)
-        return MBC_EMISSING;
-    if (!s[S_FEPS].present)
-        return MBC_OK;
+    const section *s = t->s;
+    uint32_t i, k;
+    int err;
+    if ((err = pair(t, S_FEPS, S_FEPE)) <= 0)
+        return err;
     if (s[S_FEPS].count > MBC_MODEL_MAX_FEPS)
         return MBC_ELIMIT;
     if (m->au_count == 0)
@@ -278,40 +300,37 @@ static int check_feps(mbc_model *m, const section *s)
             return MBC_EVALUE;
     }
     for (i = 0; i < m->fep_count; i++) {
+        const uint8_t *r = m->base + m->off_feps + SZ_FEP * i;
         mbc_fep_info f;
-        if (!name_ok(m->base + m->off_feps + SZ_FEP * i, MBC_MODEL_FEP_NAME_LEN, f.name))
+        if (!name_ok(r, MBC_MODEL_FEP_NAME_LEN))
             return MBC_EVALUE;
         mbc_model_fep(m, i, &f);
         if (f.first > m->fep_entry_count || f.count > m->fep_entry_count - f.first)
             return MBC_EINDEX;
-        for (j = 0; j < i; j++) {
-            mbc_fep_info g;
-            mbc_model_fep(m, j, &g);
-            if (str_eq(g.name, f.name))
-                return MBC_EVALUE;
-        }
+        if (name_seen(r, i, SZ_FEP, MBC_MODEL_FEP_NAME_LEN))
+            return MBC_EVALUE;
     }
     return MBC_OK;
 }
 
-static int check_points(mbc_model *m, const section *s)
+static int check_points(mbc_model *m, const tables *t)
 {
+    const section *s = t->s;
     uint32_t i;
     int32_t c[3];
-    if (s[S_FPTS].present) {
+    if (HAS(t, S_FPTS)) {
         if (s[S_FPTS].count > MBC_MODEL_MAX_FEATURE_POINTS)
             return MBC_ELIMIT;
         m->feature_point_count = (uint16_t)s[S_FPTS].count;
         for (i = 0; i < m->feature_point_count; i++) {
-            char name[MBC_MODEL_FP_NAME_LEN];
             const uint8_t *r = m->base + m->off_fpts + SZ_FPT * i;
-            if (!name_ok(r, MBC_MODEL_FP_NAME_LEN, name))
+            if (!name_ok(r, MBC_MODEL_FP_NAME_LEN))
                 return MBC_EVALUE;
             if (mbc_rd_u16(r + 16) >= m->vertex_count)
                 return MBC_EINDEX;
         }
     }
-    if (s[S_SHAD].present && s[S_SHAD].count != m->vertex_count)
+    if (HAS(t, S_SHAD) && s[S_SHAD].count != m->vertex_count)
         return MBC_ECOUNT;               /* one shade a vertex */
     if (s[S_CNTR].count != 1)
         return MBC_ECOUNT;
@@ -319,21 +338,27 @@ static int check_points(mbc_model *m, const section *s)
     for (i = 0; i < 3; i++)
         if (!coord_ok(c[i]))
             return MBC_EVALUE;
-    if (s[S_NAME].present && !name_ok(m->base + s[S_NAME].off, SZ_NAME, m->name))
-        return MBC_EVALUE;
+    if (HAS(t, S_NAME)) {
+        const uint8_t *p = m->base + s[S_NAME].off;
+        if (!name_ok(p, SZ_NAME))
+            return MBC_EVALUE;
+        for (i = 0; i < SZ_NAME; i++)    /* the name and its NUL padding */
+            m->name[i] = (char)p[i];
+    }
     return MBC_OK;
 }
 
 static int load(mbc_model *m, const uint8_t *b, size_t len, unsigned flags)
 {
-    section s[S_KNOWN];
+    tables t;
     uint32_t size;
     int i, err;
-    for (i = 0; i < S_KNOWN; i++)
-        s[i].off = s[i].size = s[i].count = s[i].present = 0;
+    t.present = 0;
+    for (i = 0; i < S_KNOWN; i++)       /* absent sections: offset 0 (off_shad says none) */
+        t.s[i].off = t.s[i].count = 0;
     if (len < HEADER_SIZE)
         return MBC_ETRUNC;
-    if (b[0] != 'M' || b[1] != 'B' || b[2] != 'C' || b[3] != 'M')
+    if (mbc_rd_u32(b) != TAG('M', 'B', 'C', 'M'))
         return MBC_EMAGIC;
     if (mbc_rd_u16(b + 4) != MBC_MODEL_VERSION_MAJOR)
         return MBC_EVERSION;
@@ -342,43 +367,46 @@ static int load(mbc_model *m, const uint8_t *b, size_t len, unsigned flags)
         return MBC_EHEADER;
     if (size > len)
         return MBC_ETRUNC;
-    if ((err = read_table(b, size, flags, s)) != MBC_OK)
+    if ((err = read_table(b, size, flags, &t)) != MBC_OK)
         return err;
-    if (!s[S_VERT].present || !s[S_TRIS].present || !s[S_NBRO].present ||
-        !s[S_NBRS].present || !s[S_CNTR].present)
+    if ((t.present & REQUIRED) != REQUIRED)
         return MBC_EMISSING;
     m->base = b;
     m->size = size;
     m->crc = mbc_rd_u32(b + 12);
     m->version_minor = mbc_rd_u16(b + 6);
     m->model_id = mbc_rd_u32(b + 20);
-    m->off_vert = s[S_VERT].off; m->off_tris = s[S_TRIS].off;
-    m->off_nbro = s[S_NBRO].off; m->off_nbrs = s[S_NBRS].off;
-    m->off_aus = s[S_AUS].off;   m->off_auin = s[S_AUIN].off;
-    m->off_jaw = s[S_JAW].off;   m->off_jawv = s[S_JAWV].off;
-    m->off_feps = s[S_FEPS].off; m->off_fepe = s[S_FEPE].off;
-    m->off_fpts = s[S_FPTS].off; m->off_cntr = s[S_CNTR].off;
-    m->off_shad = s[S_SHAD].present ? s[S_SHAD].off : 0;
-    if ((err = check_geometry(m, s)) != MBC_OK || (err = check_aus(m, s)) != MBC_OK ||
-        (err = check_jaw(m, s)) != MBC_OK || (err = check_feps(m, s)) != MBC_OK)
+    m->off_vert = t.s[S_VERT].off; m->off_tris = t.s[S_TRIS].off;
+    m->off_nbro = t.s[S_NBRO].off; m->off_nbrs = t.s[S_NBRS].off;
+    m->off_aus = t.s[S_AUS].off;   m->off_auin = t.s[S_AUIN].off;
+    m->off_jaw = t.s[S_JAW].off;   m->off_jawv = t.s[S_JAWV].off;
+    m->off_feps = t.s[S_FEPS].off; m->off_fepe = t.s[S_FEPE].off;
+    m->off_fpts = t.s[S_FPTS].off; m->off_cntr = t.s[S_CNTR].off;
+    m->off_shad = t.s[S_SHAD].off;
+    if ((err = check_geometry(m, t.s)) != MBC_OK || (err = check_aus(m, &t)) != MBC_OK ||
+        (err = check_jaw(m, &t)) != MBC_OK || (err = check_feps(m, &t)) != MBC_OK)
         return err;
-    return check_points(m, s);
+    return check_points(m, &t);
+}
+
+static void zero_model(mbc_model *m)
+{
+    uint32_t i;
+    for (i = 0; i < sizeof *m; i++)
+        ((uint8_t *)m)[i] = 0;
 }
 
 int mbc_model_load(mbc_model *m, const void *buf, size_t len, unsigned flags)
 {
     int err;
-    uint32_t i;
     if (!m)
         return MBC_EINVAL;
-    for (i = 0; i < sizeof *m; i++)
-        ((uint8_t *)m)[i] = 0;
+    zero_model(m);
     if (!buf)
         return MBC_EINVAL;
     err = load(m, (const uint8_t *)buf, len, flags);
     if (err != MBC_OK)
-        for (i = 0; i < sizeof *m; i++)
-            ((uint8_t *)m)[i] = 0;
+        zero_model(m);
     return err;
 }
 
