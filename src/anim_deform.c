@@ -4,9 +4,11 @@
 #include "anim_internal.h"
 #include "div64.h"
 
-static int32_t shr_round(int64_t v, unsigned n)
+/* d w / 2^15 rounded half up, for a Q1.15 weight w <= 1.0 (the loader
+ * checks it): |result| <= |d|, so it is an int32 (no saturation needed). */
+static int32_t weigh_q15(int32_t d, uint16_t w)
 {
-    return mbc_sat32(mbc_shr_round64(v, n));
+    return (int32_t)mbc_shr_round64((int64_t)d * w, 15);
 }
 
 /* eq 6.3-6.5 with the rest mesh as the stationary pose: the effect vertex
@@ -32,7 +34,7 @@ static void apply_aus(mbc_anim *a)
             mbc_model_au_influence(&a->model, s->influence_first + k, &v, &w);
             for (c = 0; c < 3; c++) /* modulo 2^32: no overflow with extreme AU vectors */
                 pos[3u * v + (uint32_t)c] =
-                    (mbc_q16_t)((uint32_t)pos[3u * v + (uint32_t)c] + (uint32_t)shr_round((int64_t)d[c] * w, 15));
+                    (mbc_q16_t)((uint32_t)pos[3u * v + (uint32_t)c] + (uint32_t)weigh_q15(d[c], w));
         }
     }
 }
@@ -42,20 +44,20 @@ static void apply_aus(mbc_anim *a)
 static void rotate_about_axis(const mbc_jaw_info *j, mbc_angle_t t, mbc_q16_t p[3])
 {
     int64_t c = mbc_cos_q30(t), s = mbc_sin_q30(t);
-    int64_t v[3], ax[3], cr[3], dot;
+    int64_t v[3], dot = 0;
     int k;
     for (k = 0; k < 3; k++) {
         v[k] = (int64_t)p[k] - j->pivot_q16[k];
-        ax[k] = j->axis_q16[k];
+        dot += (int64_t)j->axis_q16[k] * v[k];                   /* Q32 */
     }
-    cr[0] = ax[1] * v[2] - ax[2] * v[1];                         /* Q32 */
-    cr[1] = ax[2] * v[0] - ax[0] * v[2];
-    cr[2] = ax[0] * v[1] - ax[1] * v[0];
-    dot = ax[0] * v[0] + ax[1] * v[1] + ax[2] * v[2];           /* Q32 */
+    dot = mbc_shr_round64(dot, 16);
     for (k = 0; k < 3; k++) {
+        /* (a x v)[k] from the next two components, cyclically: Q32 */
+        int k1 = k == 2 ? 0 : k + 1, k2 = k == 0 ? 2 : k - 1;
+        int64_t cr = (int64_t)j->axis_q16[k1] * v[k2] - (int64_t)j->axis_q16[k2] * v[k1];
         /* all terms in Q46 before the final shift: v Q16 * cos Q30, cross Q32 >> 16 * sin Q30 */
-        int64_t term = v[k] * c + mbc_shr_round64(cr[k], 16) * s +
-                       mbc_shr_round64(ax[k] * mbc_shr_round64(dot, 16), 16) * (((int64_t)1 << 30) - c);
+        int64_t term = v[k] * c + mbc_shr_round64(cr, 16) * s +
+                       mbc_shr_round64((int64_t)j->axis_q16[k] * dot, 16) * (((int64_t)1 << 30) - c);
         p[k] = mbc_sat32(mbc_shr_round64(term, 30) + j->pivot_q16[k]);
     }
 }
@@ -86,16 +88,20 @@ static void apply_jaw(mbc_anim *a)
     }
 }
 
+static int bit_length32(uint32_t v)
+{
+    return v ? 32 - mbc_clz32(v) : 0;
+}
+
 /* Unit vector of (x, y, z) in Q2.14: the vector is scaled to below 2^15
  * first, so that the length and the divisions stay in 32 bits (SDIV on
  * Cortex-M) while keeping 15 significant bits of the largest component. */
 static void normalise_q14(int32_t x, int32_t y, int32_t z, int16_t *out)
 {
-    uint32_t m = (x < 0 ? 0u - (uint32_t)x : (uint32_t)x) | (y < 0 ? 0u - (uint32_t)y : (uint32_t)y) |
-                 (z < 0 ? 0u - (uint32_t)z : (uint32_t)z);
+    uint32_t m = mbc_uabs32(x) | mbc_uabs32(y) | mbc_uabs32(z);
     uint32_t len;
     /* the smallest shift that brings m below 2^15: its bit length - 15 */
-    int bits = m ? 32 - mbc_clz32(m) : 0;
+    int bits = bit_length32(m);
     int sh = bits > 15 ? bits - 15 : 0;
     x >>= sh;
     y >>= sh;
@@ -108,12 +114,6 @@ static void normalise_q14(int32_t x, int32_t y, int32_t z, int16_t *out)
     out[0] = (int16_t)((x * 16384 + (x >= 0 ? 1 : -1) * (int32_t)(len / 2)) / (int32_t)len);
     out[1] = (int16_t)((y * 16384 + (y >= 0 ? 1 : -1) * (int32_t)(len / 2)) / (int32_t)len);
     out[2] = (int16_t)((z * 16384 + (z >= 0 ? 1 : -1) * (int32_t)(len / 2)) / (int32_t)len);
-}
-
-static int bit_length64(uint64_t v)
-{
-    uint32_t hi = (uint32_t)(v >> 32);
-    return hi ? 64 - mbc_clz32(hi) : (uint32_t)v ? 32 - mbc_clz32((uint32_t)v) : 0;
 }
 
 /* a - b modulo 2^32 (no signed overflow for positions AU vectors pushed
@@ -141,7 +141,7 @@ static int normal_shift(const mbc_anim *a)
         /* d ^ (d >> 31) is |d| - 1 for d < 0: |d| <= 2^bitlen(m) either way */
         m |= (uint32_t)(dx ^ (dx >> 31)) | (uint32_t)(dy ^ (dy >> 31)) | (uint32_t)(dz ^ (dz >> 31));
     }
-    s = bit_length64((uint64_t)a->max_faces) + 2 * bit_length64((uint64_t)m) + 3 - 31;
+    s = bit_length32(a->max_faces) + 2 * bit_length32(m) + 3 - 31;
     /* beyond 31 the positions span more than 2^30 (AU vectors far outside
      * the model's range): the sums wrap, the normals are meaningless */
     return s < 0 ? 0 : s > 31 ? 31 : s;
