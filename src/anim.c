@@ -3,6 +3,11 @@
 #include "anim_internal.h"
 #include "mbc/error.h"
 
+/* Not inlined: -Os would copy its 64-bit division into each of five
+ * callers (events, not frames: a call costs nothing that matters). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static uint32_t ms_to_frames(const mbc_anim *a, uint32_t ms)
 {
     return (uint32_t)(((uint64_t)ms * a->fps + 500u) / 1000u);
