@@ -54,6 +54,9 @@ static const int32_t atan_hm_q32[17] = {
  * 1 - cos b = b^2/2 - b^4/24 (next < 2^-41 of a sine 2^-30 apart), the
  * correction in Q68 (c sin b < 2^62.7), the sum in Q35, one rounding to Q30:
  * error <= 0.23 (node) + 0.04 (polynomials) + 0.5 (rounding) LSB. */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* inlined into sin_mag_q30, -Os spills more: +56 bytes */
+#endif
 static uint32_t sin_quadrant_q30(uint32_t r)
 {
     uint32_t i = r >> 8, f = r & 255u;

@@ -86,6 +86,7 @@ void mbc_pose_identity(mbc_pose *p)
 void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m)
 {
     mbc_mat4 t;
+    int i;
     mbc_mat4_scale(m, p->scale_q16, p->scale_q16, p->scale_q16);
     mbc_mat4_rot_y(&t, p->rot[1]);
     mbc_mat4_mul(&t, m, m);
@@ -93,9 +94,8 @@ void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m)
     mbc_mat4_mul(&t, m, m);
     mbc_mat4_rot_z(&t, p->rot[2]);
     mbc_mat4_mul(&t, m, m);
-    m->m[0][3] = mbc_add_sat32(m->m[0][3], p->translate_q16[0]);
-    m->m[1][3] = mbc_add_sat32(m->m[1][3], p->translate_q16[1]);
-    m->m[2][3] = mbc_add_sat32(m->m[2][3], p->translate_q16[2]);
+    for (i = 0; i < 3; i++)
+        m->m[i][3] = mbc_add_sat32(m->m[i][3], p->translate_q16[i]);
 }
 
 /* The camera's world matrix is T(eye) Ry(yaw) Rx(pitch), looking along its
