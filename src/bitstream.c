@@ -105,20 +105,31 @@ static void emit(run_ctx *r, int kind, uint32_t tick)
         r->sink->emit(r->sink->user, &r->p->item);
 }
 
+/* The parser's item, cleared (no bytes of an earlier item), to fill in:
+ * out of line, so that the fields are near a pointer (short stores). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static mbc_bs_item *new_item(mbc_bs_parser *p)
+{
+    memset(&p->item, 0, sizeof(p->item));
+    return &p->item;
+}
+
 static int bit_get(const uint8_t *map, uint32_t i) { return (map[i >> 3] >> (i & 7u)) & 1; }
 static void bit_set(uint8_t *map, uint32_t i) { map[i >> 3] = (uint8_t)(map[i >> 3] | (1u << (i & 7u))); }
 
 static int do_face(run_ctx *r, int fep)
 {
     bs_face_q e;
-    mbc_face_event *f = &r->p->item.u.face;
+    mbc_face_event *f;
     mbc_q16_t v;
     TRY(fep ? bs_seg_fep(&r->p->rdio.io, &r->p->coder, r->lim, &e)
             : bs_seg_au(&r->p->rdio.io, &r->p->coder, r->lim, &e));
     TRY(fep ? bs_deq_fep(r->s, e.q, &v) : bs_deq_au(r->s, e.q, &v));
     if (!r->sink)
         return MBC_OK;
-    memset(&r->p->item, 0, sizeof(r->p->item));    /* no bytes of an earlier item */
+    f = &new_item(r->p)->u.face;
     f->start_ms = bs_ticks_to_ms(e.tick, r->s->fps);
     f->duration_ms = bs_ticks_to_ms(e.dur, r->s->fps);
     f->hold_ms = bs_ticks_to_ms(e.hold, r->s->fps);
@@ -132,29 +143,27 @@ static int do_face(run_ctx *r, int fep)
 static int do_motion(run_ctx *r)
 {
     bs_motion_q e;
-    mbc_motion_event *m = &r->p->item.u.motion;
-    mbc_pose from, to;
+    mbc_motion_event *m;
     unsigned c;
     int32_t v;
     TRY(bs_seg_motion(&r->p->rdio.io, &r->p->coder, r->lim, &e));
-    mbc_pose_identity(&from);
-    mbc_pose_identity(&to);
+    /* the item is scratch in pass 1 (checks only) and filled in pass 2 */
+    m = &new_item(r->p)->u.motion;
+    mbc_pose_identity(&m->from);
+    mbc_pose_identity(&m->to);
     for (c = 0; c < BS_CHANNELS; c++) {
         if (!(e.mask & bs_channel_bit(c)))
             continue;
         TRY(bs_deq_channel(r->s, c, e.from[c], &v));
-        bs_pose_set(&from, c, v);
+        bs_pose_set(&m->from, c, v);
         TRY(bs_deq_channel(r->s, c, e.to[c], &v));
-        bs_pose_set(&to, c, v);
+        bs_pose_set(&m->to, c, v);
     }
     if (!r->sink)
         return MBC_OK;
-    memset(&r->p->item, 0, sizeof(r->p->item));
     m->start_ms = bs_ticks_to_ms(e.tick, r->s->fps);
     m->duration_ms = bs_ticks_to_ms(e.dur, r->s->fps);
     m->mask = e.mask;
-    m->from = from;
-    m->to = to;
     emit(r, MBC_BS_MOTION, e.tick);
     return MBC_OK;
 }
@@ -162,20 +171,21 @@ static int do_motion(run_ctx *r)
 static int do_refresh(run_ctx *r)
 {
     bs_refresh_q q = { 0 };
+    mbc_bs_refresh *f;
     TRY(bs_seg_refresh(&r->p->rdio.io, &r->p->coder, r->lim, &q));
     /* the item is scratch in pass 1 (checks only) and filled in pass 2 */
-    memset(&r->p->item, 0, sizeof(r->p->item));
-    TRY(bs_deq_refresh(r->s, &q, &r->p->item.u.refresh.state));
+    f = &new_item(r->p)->u.refresh;
+    TRY(bs_deq_refresh(r->s, &q, &f->state));
     if (!r->sink)
         return MBC_OK;
-    r->p->item.u.refresh.au_first = (uint16_t)q.au_first;
-    r->p->item.u.refresh.au_n = (uint16_t)q.au_n;
-    r->p->item.u.refresh.has_pose = q.au_first == 0;
+    f->au_first = (uint16_t)q.au_first;
+    f->au_n = (uint16_t)q.au_n;
+    f->has_pose = q.au_first == 0;
     if (q.au_first == 0) {                /* the part with the bookkeeping */
-        r->p->item.u.refresh.shape_generation = (uint8_t)q.shape_gen;
-        r->p->item.u.refresh.shape_pieces = (uint16_t)q.shape_pieces;
-        r->p->item.u.refresh.tex_generation = (uint8_t)q.tex_gen;
-        r->p->item.u.refresh.tex_pieces = (uint16_t)q.tex_pieces;
+        f->shape_generation = (uint8_t)q.shape_gen;
+        f->shape_pieces = (uint16_t)q.shape_pieces;
+        f->tex_generation = (uint8_t)q.tex_gen;
+        f->tex_pieces = (uint16_t)q.tex_pieces;
     }
     emit(r, MBC_BS_REFRESH, q.tick);
     return MBC_OK;
@@ -185,6 +195,7 @@ static int do_shape(run_ctx *r)
 {
     mbc_bs_parser *p = r->p;
     bs_shape_q s;
+    mbc_bs_shape_piece *f;
     uint32_t k, vertex, c;
     int apply;
     TRY(bs_seg_shape(&p->rdio.io, &p->coder, r->lim, &s));
@@ -217,13 +228,13 @@ static int do_shape(run_ctx *r)
         return MBC_OK;
     if (apply)
         p->shape_have |= (uint64_t)1 << s.piece;
-    memset(&p->item, 0, sizeof(p->item));
-    p->item.u.shape.generation = (uint8_t)s.gen;
-    p->item.u.shape.iterations = (uint8_t)s.iterations;
-    p->item.u.shape.piece = (uint16_t)s.piece;
-    p->item.u.shape.count = (uint16_t)s.count;
-    p->item.u.shape.controls = (uint16_t)s.controls;
-    p->item.u.shape.applied = (uint8_t)apply;
+    f = &new_item(p)->u.shape;
+    f->generation = (uint8_t)s.gen;
+    f->iterations = (uint8_t)s.iterations;
+    f->piece = (uint16_t)s.piece;
+    f->count = (uint16_t)s.count;
+    f->controls = (uint16_t)s.controls;
+    f->applied = (uint8_t)apply;
     emit(r, MBC_BS_SHAPE, p->coder.pred.tick);
     return MBC_OK;
 }
@@ -234,6 +245,7 @@ static int do_texture(run_ctx *r)
     const mbc_bs_sink *k = r->sink;
     bs_tex_q t;
     bs_tex_piece g;
+    mbc_bs_texture_piece *f;
     unsigned s;
     int apply = 0;
     TRY(bs_seg_texture(&p->rdio.io, &p->coder, r->lim, &t));
@@ -266,14 +278,14 @@ static int do_texture(run_ctx *r)
         bit_set(p->tex_have, t.piece);
         p->tex_count++;
     }
-    memset(&p->item, 0, sizeof(p->item));
-    p->item.u.texture.generation = (uint8_t)t.gen;
-    p->item.u.texture.layer = (uint8_t)g.layer;
-    p->item.u.texture.piece = (uint16_t)t.piece;
-    p->item.u.texture.x = (uint16_t)g.x;
-    p->item.u.texture.y = (uint16_t)g.y;
-    p->item.u.texture.size = (uint16_t)(4u * g.spacing);
-    p->item.u.texture.applied = (uint8_t)apply;
+    f = &new_item(p)->u.texture;
+    f->generation = (uint8_t)t.gen;
+    f->layer = (uint8_t)g.layer;
+    f->piece = (uint16_t)t.piece;
+    f->x = (uint16_t)g.x;
+    f->y = (uint16_t)g.y;
+    f->size = (uint16_t)(4u * g.spacing);
+    f->applied = (uint8_t)apply;
     emit(r, MBC_BS_TEXTURE, p->coder.pred.tick);
     return MBC_OK;
 }
@@ -312,6 +324,7 @@ int mbc_bs_parse_packet(mbc_bs_parser *p, const uint8_t *data, size_t len, const
 {
     static const mbc_bs_sink no_sink = { 0, 0, 0, 0, 0, 0, 0 };
     bs_packet pk;
+    mbc_bs_packet_info *f;
     run_ctx r;
     int new_session = 0, rc;
     uint16_t lost = 0;
@@ -366,17 +379,16 @@ int mbc_bs_parse_packet(mbc_bs_parser *p, const uint8_t *data, size_t len, const
     p->last_seq = pk.seq;
     /* pass 2: apply */
     r.sink = sink ? sink : &no_sink;
-    memset(&p->item, 0, sizeof(p->item));
-    p->item.u.packet.seq = pk.seq;
-    p->item.u.packet.lost = lost;
-    p->item.u.packet.tick = pk.tick;
-    p->item.u.packet.has_session = pk.session != NULL;
-    p->item.u.packet.new_session = (uint8_t)new_session;
-    p->item.u.packet.segments = (uint16_t)rc;
+    f = &new_item(p)->u.packet;
+    f->seq = pk.seq;
+    f->lost = lost;
+    f->tick = pk.tick;
+    f->has_session = pk.session != NULL;
+    f->new_session = (uint8_t)new_session;
+    f->segments = (uint16_t)rc;
     emit(&r, MBC_BS_PACKET, pk.tick);
     if (pk.session) {
-        memset(&p->item, 0, sizeof(p->item));
-        p->item.u.session = p->sess;
+        new_item(p)->u.session = p->sess;
         emit(&r, MBC_BS_SESSION, pk.tick);
     }
     rc = run_payload(&r, &pk);
