@@ -25,14 +25,19 @@
  * their sums then fit in 62 bits; angles do not change). */
 static void direction(const mbc_q16_t *p, const mbc_q16_t c[3], int64_t d[3])
 {
-    d[0] = (int64_t)p[0] - c[0];
-    d[1] = (int64_t)p[1] - c[1];
-    d[2] = (int64_t)p[2] - c[2];
-    while (d[0] > INT32_MAX / 2 || d[0] < -INT32_MAX / 2 || d[1] > INT32_MAX / 2 ||
-           d[1] < -INT32_MAX / 2 || d[2] > INT32_MAX / 2 || d[2] < -INT32_MAX / 2) {
-        d[0] /= 2;
-        d[1] /= 2;
-        d[2] /= 2;
+    uint64_t m;
+    int k;
+    for (k = 0; k < 3; k++)
+        d[k] = (int64_t)p[k] - c[k];
+    for (;;) {
+        /* the OR of the magnitudes is <= 2^30 - 1 exactly when each is */
+        m = 0;
+        for (k = 0; k < 3; k++)
+            m |= d[k] < 0 ? 0u - (uint64_t)d[k] : (uint64_t)d[k];
+        if (m <= INT32_MAX / 2)
+            return;
+        for (k = 0; k < 3; k++)
+            d[k] /= 2;
     }
 }
 
