@@ -254,7 +254,7 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
                      const mbc_decoder_config *cfg)
 {
     size_t part[12], off;
-    uint8_t *base = (uint8_t *)mem;
+    uint8_t *at[12];                  /* where each sub-block starts */
     mbc_decoder *d;
     mbc_render_config rc;
     mbc_render_camera cam;
@@ -270,42 +270,34 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     if (size < mbc_decoder_size(m, cfg))
         return MBC_ESMALL;
     layout(m, cfg, part);
+    for (i = 0, off = 0; i < 12; off += part[i++])
+        at[i] = (uint8_t *)mem + off;
     d = (mbc_decoder *)mem;
     d->model = *m;
     d->cfg = *cfg;
     d->fps = 25;
-    off = part[0];
-    d->anim = (mbc_anim *)(void *)(base + off);
-    off += part[1];
+    d->anim = (mbc_anim *)(void *)at[1];
     rc.width = cfg->width;
     rc.height = cfg->height;
     rc.band_lines = cfg->band_lines;
     rc.max_vertices = m->vertex_count;
     rc.max_triangles = m->triangle_count;
     rc.format = cfg->format;
-    if ((err = mbc_render_init(&d->render, base + off, part[2], &rc)) != MBC_OK)
+    if ((err = mbc_render_init(&d->render, at[2], part[2], &rc)) != MBC_OK)
         return err;
-    off += part[2];
-    d->parser = (mbc_bs_parser *)(void *)(base + off);
-    off += part[3];
-    d->texels = (uint16_t *)(void *)(base + off);
-    off += part[4];
-    d->uv = (uint16_t *)(void *)(base + off);
-    off += part[5];
-    d->tri_flags = base + off;
-    off += part[6];
+    d->parser = (mbc_bs_parser *)(void *)at[3];
+    d->texels = (uint16_t *)(void *)at[4];
+    d->uv = (uint16_t *)(void *)at[5];
+    d->tri_flags = at[6];
     d->tris = mbc_model_triangles_in_place(m);
     if (!d->tris) {
-        uint16_t *copy = (uint16_t *)(void *)(base + off);
+        uint16_t *copy = (uint16_t *)(void *)at[7];
         for (i = 0; i < m->triangle_count; i++)
             mbc_model_triangle(m, i, copy + 3u * i);
         d->tris = copy;
     }
-    off += part[7];
-    off += part[8];
-    d->shape_ctrl_q16 = (mbc_q16_t *)(void *)(base + off);
-    off += align8((size_t)m->vertex_count * 12u);
-    d->shape_mask = base + off;
+    d->shape_ctrl_q16 = (mbc_q16_t *)(void *)at[10];
+    d->shape_mask = at[10] + align8((size_t)m->vertex_count * 12u);
     if ((err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
         return err;
     if ((err = mbc_render_camera_fovy(&cam, VIEW_NEAR_Q16, VIEW_FAR_Q16,
