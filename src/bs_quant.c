@@ -23,6 +23,14 @@ uint32_t bs_tex_piece_total(uint32_t w, uint32_t h)
     return (w / 32u) * (h / 32u) * 85u;
 }
 
+/* bs_round_div in 32 bits, for the limits: |v| <= 1000 % in Q16.16 (the
+ * loader keeps an AU's stationary value within its +-1000 % range), < 2^26,
+ * and 0 < step <= 255 * 4096 < 2^20, so v +- step / 2 fits. */
+static int32_t round_div32(int32_t v, int32_t step)
+{
+    return v >= 0 ? (v + step / 2) / step : -((-v + step / 2) / step);
+}
+
 void bs_limits_init(bs_limits *lim, const mbc_model *m, const mbc_bs_session *s)
 {
     int32_t step = bs_au_step_q16(s);
@@ -36,9 +44,9 @@ void bs_limits_init(bs_limits *lim, const mbc_model *m, const mbc_bs_session *s)
     for (i = 0; i < m->au_count && i < MBC_MODEL_MAX_AUS; i++) {
         mbc_au_info au;
         mbc_model_au(m, i, &au);
-        lim->au_stat_q[i] = (int32_t)bs_round_div((int64_t)au.stationary_pct * 65536, step);
+        lim->au_stat_q[i] = round_div32((int32_t)au.stationary_pct * 65536, step);
     }
-    lim->fep_full_q = (int32_t)bs_round_div((int64_t)100 * 65536, step);
+    lim->fep_full_q = round_div32(100 * 65536, step);
     for (i = 0; i < BS_CHANNELS; i++)
         lim->neutral_q[i] = i == 6 ? (int32_t)(65536 >> s->scale_shift) : 0;
 }
