@@ -1,5 +1,7 @@
 /* Animation engine state, queues and the per-frame updates of SPEC 6.2 and
  * 6.4 (eq 6.1-6.2). The mesh deformation is in anim_deform.c. */
+#include <stddef.h>
+
 #include "anim_internal.h"
 #include "mbc/error.h"
 
@@ -176,33 +178,35 @@ static uint32_t start_frame(const mbc_anim *a, uint32_t start_ms)
  * that starts last is dropped if the new one starts earlier, otherwise the
  * new one is refused. So a corrupt event far in the future can never block
  * the events that come after it. Work: at most MBC_ANIM_QUEUE_LEN moves. */
-typedef uint32_t (*start_of_fn)(const mbc_anim *a, uint32_t slot);
-static uint32_t face_start(const mbc_anim *a, uint32_t slot) { return a->face_q[slot].start_ms; }
-static uint32_t motion_start(const mbc_anim *a, uint32_t slot) { return a->motion_q[slot].start_ms; }
-
-static void move_entry(mbc_anim *a, start_of_fn which, uint32_t to, uint32_t from)
+/* Both queues hold events whose first member is start_ms (uint32_t): one
+ * routine for both, over `size`-byte entries. */
+typedef char anim_start_first_[offsetof(mbc_face_event, start_ms) == 0 &&
+                               offsetof(mbc_motion_event, start_ms) == 0 ? 1 : -1];
+static uint32_t entry_start(const uint8_t *q, size_t size, uint32_t slot)
 {
-    if (which == face_start)
-        a->face_q[to] = a->face_q[from];
-    else
-        a->motion_q[to] = a->motion_q[from];
+    return *(const uint32_t *)(const void *)(q + size * slot);
 }
 
-static int queue_slot(uint32_t len, uint32_t head, uint32_t start_ms, start_of_fn start_of, mbc_anim *a,
-                      uint8_t *len_out, uint32_t *slot)
+static int queue_slot(uint8_t *q, size_t size, uint32_t head, uint8_t *len_io, uint32_t start_ms,
+                      uint32_t *slot)
 {
-    uint32_t pos = len, k;
-    while (pos > 0 && start_of(a, (head + pos - 1) % MBC_ANIM_QUEUE_LEN) > start_ms)
+    uint32_t len = *len_io, pos = len, k;
+    size_t b;
+    while (pos > 0 && entry_start(q, size, (head + pos - 1) % MBC_ANIM_QUEUE_LEN) > start_ms)
         pos--;
     if (len >= MBC_ANIM_QUEUE_LEN) {
         if (pos >= len)
             return MBC_ESMALL;
         len--;                              /* drop the latest entry */
     }
-    for (k = len; k > pos; k--)
-        move_entry(a, start_of, (head + k) % MBC_ANIM_QUEUE_LEN, (head + k - 1) % MBC_ANIM_QUEUE_LEN);
+    for (k = len; k > pos; k--) {
+        uint8_t *to = q + size * ((head + k) % MBC_ANIM_QUEUE_LEN);
+        const uint8_t *from = q + size * ((head + k - 1) % MBC_ANIM_QUEUE_LEN);
+        for (b = 0; b < size; b++)
+            to[b] = from[b];
+    }
     *slot = (head + pos) % MBC_ANIM_QUEUE_LEN;
-    *len_out = (uint8_t)(len + 1);
+    *len_io = (uint8_t)(len + 1);
     return MBC_OK;
 }
 
@@ -214,8 +218,11 @@ int mbc_anim_push_face(mbc_anim *a, const mbc_face_event *e)
     if ((e->kind == MBC_FACE_AU && e->index >= a->au_count) ||
         (e->kind == MBC_FACE_FEP && e->index >= a->model.fep_count) || e->kind > MBC_FACE_FEP)
         return MBC_EINDEX;
-    return queue_slot(a->face_len, a->face_head, e->start_ms, face_start, a, &a->face_len, &slot) != MBC_OK
-               ? MBC_ESMALL : (a->face_q[slot] = *e, MBC_OK);
+    if (queue_slot((uint8_t *)(void *)a->face_q, sizeof a->face_q[0], a->face_head, &a->face_len, e->start_ms,
+                   &slot) != MBC_OK)
+        return MBC_ESMALL;
+    a->face_q[slot] = *e;
+    return MBC_OK;
 }
 
 int mbc_anim_push_motion(mbc_anim *a, const mbc_motion_event *e)
@@ -226,8 +233,11 @@ int mbc_anim_push_motion(mbc_anim *a, const mbc_motion_event *e)
     if ((e->mask & ~(uint32_t)(2 * MBC_MOTION_SCALE - 1)) ||
         ((e->mask & MBC_MOTION_SCALE) && (e->from.scale_q16 <= 0 || e->to.scale_q16 <= 0)))
         return MBC_EVALUE;
-    return queue_slot(a->motion_len, a->motion_head, e->start_ms, motion_start, a, &a->motion_len, &slot) != MBC_OK
-               ? MBC_ESMALL : (a->motion_q[slot] = *e, MBC_OK);
+    if (queue_slot((uint8_t *)(void *)a->motion_q, sizeof a->motion_q[0], a->motion_head, &a->motion_len,
+                   e->start_ms, &slot) != MBC_OK)
+        return MBC_ESMALL;
+    a->motion_q[slot] = *e;
+    return MBC_OK;
 }
 
 static mbc_q16_t clamp_au(const anim_au *s, mbc_q16_t v)
