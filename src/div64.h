@@ -75,12 +75,13 @@ static inline uint32_t mbc_divlu(uint32_t u1, uint32_t u0, uint32_t v)
     return (q1 << 16) + q0;
 }
 
-/* floor(n / d), d > 0: exactly n / d. */
+/* floor(n / d), d > 0: exactly n / d. The 32-bit version has one
+ * out-of-line copy (fixed.c): built for size, each file would keep its own. */
+uint64_t mbc_udiv64_32_soft(uint64_t n, uint32_t d);
 static inline uint64_t mbc_udiv64_32(uint64_t n, uint32_t d)
 {
 #if MBC_DIV64_USE_SOFT
-    uint32_t hi = (uint32_t)(n >> 32), qhi = hi / d;
-    return ((uint64_t)qhi << 32) | mbc_divlu(hi - qhi * d, (uint32_t)n, d);
+    return mbc_udiv64_32_soft(n, d);
 #else
     return n / d;
 #endif

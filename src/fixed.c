@@ -3,6 +3,13 @@
 #include "mbc/fixed.h"
 #include "div64.h"
 
+/* (defined on every target: tests/test_fixed.c checks it on the host too) */
+uint64_t mbc_udiv64_32_soft(uint64_t n, uint32_t d)
+{
+    uint32_t hi = (uint32_t)(n >> 32), qhi = hi / d;
+    return ((uint64_t)qhi << 32) | mbc_divlu(hi - qhi * d, (uint32_t)n, d);
+}
+
 int32_t mbc_div_qn(int32_t a, int32_t b, unsigned n)
 {
     uint32_t ua, ub;

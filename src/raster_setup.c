@@ -521,10 +521,7 @@ rows:
     c.prow = band->pix + (size_t)(ra - band->y0) * band->stride;
     if (ra <= midl) {
         int32_t re = rb < midl ? rb : midl;
-        if (mid_left)
-            r->rows(r, &c, &es, &el, ra, re);
-        else
-            r->rows(r, &c, &el, &es, ra, re);
+        r->rows(r, &c, mid_left ? &es : &el, mid_left ? &el : &es, ra, re);
         if (re == rb)
             goto done;
         el.x += el.dx;
@@ -538,10 +535,7 @@ rows:
         edge_init(&es, s1->x_q8, s1->y_q8, s2->x_q8, s2->y_q8, ra);
         lower = 1;
     }
-    if (mid_left)
-        r->rows(r, &c, &es, &el, ra, rb);
-    else
-        r->rows(r, &c, &el, &es, ra, rb);
+    r->rows(r, &c, mid_left ? &es : &el, mid_left ? &el : &es, ra, rb);
 done:
     if (keep && out) {
         /* (out may be in: everything of it has been read) */

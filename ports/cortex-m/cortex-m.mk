@@ -33,9 +33,11 @@ FW_RENDER_MODES := -DMBC_RENDER_NO_TEX888 -DMBC_RENDER_NO_OUT888 -DMBC_RENDER_NO
 # (src/bs_code.h; -0.5 KB). The host build, which has both, gives the same
 # frames: the bit-exactness test compares them.
 FW_RECEIVER_ONLY := -DMBC_BS_DECODE_ONLY
-# The pixel loops (raster_span.c) at -O2: its register allocation spills
-# less in the span and pixel loops (-1.5 % instructions a frame, +0.8 KB);
-# -O2 elsewhere costs flash for nothing (raster_setup.c: +5.6 KB, slower).
+# The fast rows and pixel loops (raster_span.c) at -O2: its register
+# allocation spills less in the span and pixel loops (-1.5 % instructions a
+# frame, +0.3 KB); the rare paths beside them (raster_general.c: general
+# spans, untextured rows) stay -Os (-0.17 KB for +0.25 %); -O2 elsewhere
+# costs flash for nothing (raster_setup.c: +5.6 KB, slower).
 FW_OPT_raster_span ?= -O2
 FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) $(FW_RECEIVER_ONLY) \
                -fno-unwind-tables -fno-asynchronous-unwind-tables $(WARN) -Iinclude -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN)
