@@ -133,12 +133,13 @@ int mbc_anim_init_shared(mbc_anim *a, size_t size, const mbc_model *m, uint32_t 
     if (!normal_mem || ((uintptr_t)normal_mem & 3u) != 0 || !m ||
         normal_bytes < (size_t)m->vertex_count * ANIM_NORMAL_BYTES)
         return MBC_EINVAL;
-    if (position_mem && (((uintptr_t)position_mem & 3u) != 0 ||
-                         position_bytes < (size_t)m->vertex_count * ANIM_POSITION_BYTES))
-        return MBC_EINVAL;
-    if (position_mem && (uint8_t *)position_mem < (uint8_t *)normal_mem + normal_bytes &&
-        (uint8_t *)normal_mem < (uint8_t *)position_mem + position_bytes)
-        return MBC_EINVAL;               /* the two overlap */
+    if (position_mem) {
+        /* 8-byte aligned (it is also mbc_anim_scratch), apart from normal_mem */
+        const uintptr_t p = (uintptr_t)position_mem, n = (uintptr_t)normal_mem;
+        if ((p & 7u) != 0 || position_bytes < (size_t)m->vertex_count * ANIM_POSITION_BYTES ||
+            (p < n + normal_bytes && n < p + position_bytes))
+            return MBC_EINVAL;
+    }
     return init_engine(a, size, m, fps, (int32_t *)normal_mem, (mbc_q16_t *)position_mem);
 }
 

@@ -147,8 +147,8 @@ static int do_motion(run_ctx *r)
     unsigned c;
     int32_t v;
     TRY(bs_seg_motion(&r->p->rdio.io, &r->p->coder, r->lim, &e));
-    /* the item is scratch in pass 1 (checks only) and filled in pass 2 */
-    m = &new_item(r->p)->u.motion;
+    /* the item is scratch in pass 1 (checks only: not cleared) and filled in pass 2 */
+    m = r->sink ? &new_item(r->p)->u.motion : &r->p->item.u.motion;
     mbc_pose_identity(&m->from);
     mbc_pose_identity(&m->to);
     for (c = 0; c < BS_CHANNELS; c++) {

@@ -1,20 +1,25 @@
 /* Segment syntax shared by parser and writer: see bs_syntax.h and
  * docs/bitstream.md "Segments" (the order of elements here is normative). */
+#include <string.h>
+
 #include "bs_syntax.h"
 #include "mbc/error.h"
 
 #define TRY(x) do { int rc_ = (x); if (rc_ < 0) return rc_; } while (0)
 
-/* Every member of bs_ctx is made of mbc_bitmodel (size 4, alignment 2: no
- * padding anywhere), so the context models are one array of them. */
+/* bs_ctx holds bit models only (bs_syntax.h; size 4, alignment 2: no
+ * padding anywhere), so its bytes are those of one initial model over and
+ * over: written as such (memcpy, defined for any object). The check below
+ * catches a member of another size, not one of the same size. */
 typedef char bs_ctx_is_models_[sizeof(bs_ctx) % sizeof(mbc_bitmodel) == 0 ? 1 : -1];
 
 void bs_coder_init(bs_coder *c, uint32_t packet_tick, const bs_limits *lim)
 {
-    mbc_bitmodel *m = (mbc_bitmodel *)(void *)&c->ctx;
-    unsigned i;
-    for (i = 0; i < sizeof(bs_ctx) / sizeof(mbc_bitmodel); i++)
-        mbc_bitmodel_init(&m[i]);
+    mbc_bitmodel m0;
+    size_t i;
+    mbc_bitmodel_init(&m0);
+    for (i = 0; i < sizeof(bs_ctx); i += sizeof m0)
+        memcpy((unsigned char *)&c->ctx + i, &m0, sizeof m0);
     c->pred.tick = packet_tick;
     c->pred.dur = 0;
     c->pred.last_au = -1;

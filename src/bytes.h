@@ -13,6 +13,9 @@
 #define MBC_BYTES_INLINE static inline
 #endif
 
+/* Four characters as the little-endian word mbc_rd_u32 reads (file tags). */
+#define MBC_TAG(a, b, c, d) ((uint32_t)(a) | (uint32_t)(b) << 8 | (uint32_t)(c) << 16 | (uint32_t)(d) << 24)
+
 MBC_BYTES_INLINE uint16_t mbc_rd_u16(const uint8_t *p)
 {
     return (uint16_t)(p[0] | (p[1] << 8));

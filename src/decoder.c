@@ -104,7 +104,8 @@ static int update_uv(mbc_decoder *d, const mbc_q16_t *rest)
 }
 
 /* The animation engine deforms into the renderer's vertex cache (its
- * normal sums): a frame whose bands are still pending ends before that. */
+ * normal sums) and band memory (its positions, when they fit): a frame
+ * begun and not yet rendered to its last band ends before that. */
 static void end_pending_frame(mbc_decoder *d)
 {
     if (mbc_render_busy(d->render))

@@ -24,12 +24,12 @@ typedef struct tables { section s[S_KNOWN]; uint32_t present; } tables;
 #define REQUIRED ((1u << S_VERT) | (1u << S_TRIS) | (1u << S_NBRO) | (1u << S_NBRS) | (1u << S_CNTR))
 
 /* The tags as little-endian words (one compare a tag). */
-#define TAG(a, b, c, d) ((uint32_t)(a) | (uint32_t)(b) << 8 | (uint32_t)(c) << 16 | (uint32_t)(d) << 24)
 static const uint32_t section_tags[S_KNOWN] = {
-    TAG('N', 'A', 'M', 'E'), TAG('V', 'E', 'R', 'T'), TAG('T', 'R', 'I', 'S'), TAG('N', 'B', 'R', 'O'),
-    TAG('N', 'B', 'R', 'S'), TAG('A', 'U', 'S', '_'), TAG('A', 'U', 'I', 'N'), TAG('J', 'A', 'W', '_'),
-    TAG('J', 'A', 'W', 'V'), TAG('F', 'E', 'P', 'S'), TAG('F', 'E', 'P', 'E'), TAG('F', 'P', 'T', 'S'),
-    TAG('C', 'N', 'T', 'R'), TAG('S', 'H', 'A', 'D')
+    MBC_TAG('N', 'A', 'M', 'E'), MBC_TAG('V', 'E', 'R', 'T'), MBC_TAG('T', 'R', 'I', 'S'),
+    MBC_TAG('N', 'B', 'R', 'O'), MBC_TAG('N', 'B', 'R', 'S'), MBC_TAG('A', 'U', 'S', '_'),
+    MBC_TAG('A', 'U', 'I', 'N'), MBC_TAG('J', 'A', 'W', '_'), MBC_TAG('J', 'A', 'W', 'V'),
+    MBC_TAG('F', 'E', 'P', 'S'), MBC_TAG('F', 'E', 'P', 'E'), MBC_TAG('F', 'P', 'T', 'S'),
+    MBC_TAG('C', 'N', 'T', 'R'), MBC_TAG('S', 'H', 'A', 'D')
 };
 static const uint8_t section_record_size[S_KNOWN] = {
     0, SZ_VERT, SZ_TRIS, SZ_NBRO, SZ_PAIR, SZ_AU, SZ_PAIR, SZ_JAW, SZ_PAIR,
@@ -358,7 +358,7 @@ static int load(mbc_model *m, const uint8_t *b, size_t len, unsigned flags)
         t.s[i].off = t.s[i].count = 0;
     if (len < HEADER_SIZE)
         return MBC_ETRUNC;
-    if (mbc_rd_u32(b) != TAG('M', 'B', 'C', 'M'))
+    if (mbc_rd_u32(b) != MBC_TAG('M', 'B', 'C', 'M'))
         return MBC_EMAGIC;
     if (mbc_rd_u16(b + 4) != MBC_MODEL_VERSION_MAJOR)
         return MBC_EVERSION;

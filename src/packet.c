@@ -87,8 +87,7 @@ int bs_packet_parse(const uint8_t *data, size_t len, bs_packet *p)
 int bs_session_parse(const uint8_t *raw, mbc_bs_session *s)
 {
     uint32_t tw, th;
-    /* "MBCS" as one little-endian word */
-    if (mbc_rd_u32(raw) != ((uint32_t)'M' | (uint32_t)'B' << 8 | (uint32_t)'C' << 16 | (uint32_t)'S' << 24))
+    if (mbc_rd_u32(raw) != MBC_TAG('M', 'B', 'C', 'S'))
         return MBC_EMAGIC;
     s->version_minor = raw[4];
     s->fps = raw[5];

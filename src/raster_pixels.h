@@ -6,13 +6,6 @@
 
 #include "render_internal.h"
 
-
-#if defined(__GNUC__)
-#define R_ALWAYS_INLINE static inline __attribute__((always_inline))
-#else
-#define R_ALWAYS_INLINE static inline
-#endif
-
 /* x clamped to 0..255: one USAT where the core has it (ARMv7E-M, v6+) */
 #if defined(__ARM_FEATURE_SAT) && defined(__GNUC__)
 #define r_clamp255(x) ((uint32_t)__builtin_arm_usat((x), 8))

@@ -29,11 +29,6 @@
 #include <string.h>
 #include "render_internal.h"
 
-#if defined(__GNUC__)
-#define R_ALWAYS_INLINE static inline __attribute__((always_inline))
-#else
-#define R_ALWAYS_INLINE static inline
-#endif
 /* Built for size (-Os, the firmware), the three edge set-ups and the four
  * planes' gradients share one copy each (-2.2 KB of Thumb-2 for +1.4 %
  * instructions a frame); built for speed they are inlined. */

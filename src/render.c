@@ -253,7 +253,7 @@ void *mbc_render_band_memory(mbc_render *r, size_t *bytes)
 
 int mbc_render_busy(const mbc_render *r)
 {
-    return r && ((r->state == R_BANDS && r->band_y < r->height) || (r->state == R_FRAME && r->nmesh > 0));
+    return r && ((r->state == R_BANDS && r->band_y < r->height) || r->state == R_FRAME);
 }
 
 void mbc_render_abort(mbc_render *r)

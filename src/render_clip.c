@@ -12,11 +12,6 @@
 #include "mbc/error.h"
 #include "render_internal.h"
 
-#if defined(__GNUC__)
-#define R_ALWAYS_INLINE static inline __attribute__((always_inline))
-#else
-#define R_ALWAYS_INLINE static inline
-#endif
 
 /* ---- Projection -------------------------------------------------------------- */
 

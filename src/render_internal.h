@@ -19,6 +19,14 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "mbc/render.h"
+
+/* Helpers of the per-pixel and per-triangle loops: inlined whatever the
+ * optimisation level (-Os, the firmware's, would call them). */
+#if defined(__GNUC__)
+#define R_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define R_ALWAYS_INLINE static inline
+#endif
 #include "div64.h"
 
 /* Modes a build keeps. A firmware drops the row fillers it does not use
@@ -191,7 +199,7 @@ typedef struct r_edge {
  * needs them); depth z_q15 and light l_q16 in 32 bits (values and rounded
  * gradients; evaluated modulo 2^32, see r_z_at, r_l_at). */
 typedef struct r_tctx {
-    /* the triangle's own values (up to tex: what the set-up cache keeps) */
+    /* the triangle's own values (up to ux_q28: what the set-up cache keeps) */
     int64_t u, ux, uy;
     int64_t v, vx, vy;
     int32_t c0, r0;
@@ -293,17 +301,12 @@ static inline uint32_t r_rcp_q23(uint32_t w_q30)
 }
 
 /* ---- Pixel formats ----------------------------------------------------------- */
-/* Always inlined: they sit in the per-pixel loops, where -Os would call them. */
-#if defined(__GNUC__)
-#define R_PIX_INLINE static inline __attribute__((always_inline))
-#else
-#define R_PIX_INLINE static inline
-#endif
+/* (R_ALWAYS_INLINE: they sit in the per-pixel loops, where -Os would call them) */
 /* Texture coordinates of a mesh triangle's corners idx (uv: 2 a vertex, not
  * NULL): u with the seam correction (+1 texture width for MBC_UV_SEAM(k)) and
  * the pole one (the mean of the other two corners, MBC_UV_POLE_MASK: 1..3),
  * and v. Used by the set-up and, for triangles to clip, by add_mesh. */
-R_PIX_INLINE void r_corner_uv(const uint16_t *uv, const uint16_t idx[3], uint32_t flags, int32_t u[3],
+R_ALWAYS_INLINE void r_corner_uv(const uint16_t *uv, const uint16_t idx[3], uint32_t flags, int32_t u[3],
                               int32_t v[3])
 {
     int k;
@@ -317,13 +320,13 @@ R_PIX_INLINE void r_corner_uv(const uint16_t *uv, const uint16_t idx[3], uint32_
     }
 }
 
-R_PIX_INLINE uint32_t r_565_to_888(uint16_t c)
+R_ALWAYS_INLINE uint32_t r_565_to_888(uint16_t c)
 {
     uint32_t r = (c >> 11) & 31u, g = (c >> 5) & 63u, b = c & 31u;
     return ((r << 3 | r >> 2) << 16) | ((g << 2 | g >> 4) << 8) | (b << 3 | b >> 2);
 }
 /* Rounded to nearest: round(c * 31 / 255) etc. */
-R_PIX_INLINE uint16_t r_888_to_565(uint32_t r, uint32_t g, uint32_t b)
+R_ALWAYS_INLINE uint16_t r_888_to_565(uint32_t r, uint32_t g, uint32_t b)
 {
     return (uint16_t)((((r * 249u + 1014u) >> 11) << 11) | (((g * 253u + 505u) >> 10) << 5) |
                       ((b * 249u + 1014u) >> 11));

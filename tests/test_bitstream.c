@@ -499,14 +499,14 @@ typedef struct mf_dec {
     uint16_t frame[MF_W * MF_H];
 } mf_dec;
 
-static void mf_open(mf_dec *x, const mbc_model *m)
+static void mf_open(mf_dec *x, const mbc_model *m, unsigned band_lines)
 {
-    mbc_decoder_config cfg = { MF_W, MF_H, 8, MBC_PIX_RGB565, 0, 0, 0, 0 };
+    mbc_decoder_config cfg = { MF_W, MF_H, band_lines, MBC_PIX_RGB565, 0, 0, 0, 0 };
     size_t size = mbc_decoder_size(m, &cfg);
     x->mem = malloc(size);
     assert_non_null(x->mem);
     assert_int_equal(mbc_decoder_init(&x->d, x->mem, size, m, &cfg), MBC_OK);
-    /* a whole-frame buffer drawn band by band (6 bands of 8 lines) */
+    /* a whole-frame buffer drawn band by band */
     assert_int_equal(mbc_decoder_set_output(x->d, x->frame, NULL, MF_W * 2, 1, NULL, NULL), MBC_OK);
 }
 
@@ -518,11 +518,12 @@ static void mf_feed(mf_dec *x, const tstream *s, int from, int to)
 }
 
 /* The animation engine deforms into the renderer's vertex cache (its
- * normal sums), so the decoder never deforms under a frame in progress: a
+ * normal sums) and, when they fit, its band memory (its positions: lent
+ * says which), so the decoder never deforms under a frame in progress: a
  * model update completed between the bands, or an advance, ends the frame
  * (the next render is whole and right), and rendering the same state again
  * gives the same picture. */
-static void test_mesh_changes_during_a_frame(void **state)
+static void check_mesh_changes(unsigned band_lines, int lent)
 {
     tmodel tm;
     tstream *s = ts_new();
@@ -534,7 +535,6 @@ static void test_mesh_changes_during_a_frame(void **state)
     uint16_t *vert;
     mbc_q16_t (*disp)[3];
     uint32_t v, n = 0, k;
-    (void)state;
     if (tmodel_load(&tm, "generic_head.mbm") != 0) {
         printf("    generic_head.mbm absent: skipped\n");
         skip();
@@ -561,9 +561,16 @@ static void test_mesh_changes_during_a_frame(void **state)
     assert_int_equal(mbc_bsw_set_shape(w, vert, (const mbc_q16_t(*)[3])disp, n, 4, 4), MBC_OK);
     assert_true(mbc_bsw_send_pieces(w, 0, 1000) > 0);         /* packets 1..: the model update */
     mbc_bsw_free(w);
-    mf_open(&a, &tm.m);
-    mf_open(&b, &tm.m);
-    mf_open(&cc, &tm.m);
+    mf_open(&a, &tm.m, band_lines);
+    mf_open(&b, &tm.m, band_lines);
+    mf_open(&cc, &tm.m, band_lines);
+    {
+        /* where the deformed mesh lives: the renderer's band memory or the engine */
+        size_t bytes;
+        const uint8_t *bm = mbc_render_band_memory(mbc_decoder_renderer(a.d), &bytes);
+        const uint8_t *pos = (const uint8_t *)(const void *)mbc_anim_positions(mbc_decoder_anim(a.d));
+        assert_int_equal(pos >= bm && pos + 12u * tm.m.vertex_count <= bm + bytes, lent);
+    }
     mf_feed(&a, s, 0, 1);
     mf_feed(&b, s, 0, 1);
     mf_feed(&cc, s, 0, s->n);
@@ -610,6 +617,13 @@ static void test_mesh_changes_during_a_frame(void **state)
     free(disp);
     ts_free(s);
     tmodel_free(&tm);
+}
+
+static void test_mesh_changes_during_a_frame(void **state)
+{
+    (void)state;
+    check_mesh_changes(8, 0);   /* 64 x 8 lines: the band memory is too small */
+    check_mesh_changes(16, 1);
 }
 
 /* Dropped packets: every later packet still decodes, reports the gap, and

@@ -86,7 +86,7 @@ int mbc_anim_init(mbc_anim *a, size_t size, const mbc_model *m, uint32_t fps);
 /* The same engine with its normal sums and normals (12 bytes a vertex) in
  * caller memory normal_mem (4-byte aligned, normal_bytes >= 12 *
  * vertex_count) instead of the state, and, unless position_mem is NULL,
- * its deformed positions too (position_bytes >= 12 * vertex_count, 4-byte
+ * its deformed positions too (position_bytes >= 12 * vertex_count, 8-byte
  * aligned, apart from normal_mem): mbc_anim_size_shared(m, position_mem !=
  * NULL) bytes of state. Every deformation (mbc_anim_deform,
  * mbc_anim_set_rest, the init itself) rewrites both; between deformations
@@ -165,7 +165,9 @@ int mbc_anim_at_rest(const mbc_anim *a);
  * vertices + triangles + vertices). */
 void mbc_anim_deform(mbc_anim *a);
 /* Results of the last mbc_anim_deform (arrays of 3 * vertex_count, in the
- * state; valid until the next deform). Positions in model space. */
+ * state or in the caller memory of mbc_anim_init_shared; valid until the
+ * next deform, or until the caller uses that memory). Positions in model
+ * space. */
 const mbc_q16_t *mbc_anim_positions(const mbc_anim *a);
 const int16_t *mbc_anim_normals_q14(const mbc_anim *a);
 /* The rest mesh (the model's, or the person's of mbc_anim_set_rest). */

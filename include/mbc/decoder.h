@@ -87,10 +87,12 @@ int mbc_decoder_render(mbc_decoder *d);
  * mbc_decoder_advance, end a frame that is still being rendered: its
  * remaining bands are not drawn (the next mbc_render_band says
  * MBC_RENDER_DONE), because the animation engine deforms into the
- * renderer's vertex cache (docs/porting.md). Deforming through
- * mbc_decoder_anim() during a frame is not allowed for the same reason. A
- * render always shows the current state (rendering it twice deforms again;
- * a refresh point's state shows at the next render, without an advance). */
+ * renderer's vertex cache and band memory (docs/porting.md). Deforming
+ * through mbc_decoder_anim() during a frame is not allowed for the same
+ * reason, and mbc_anim_positions(mbc_decoder_anim(d)) is valid only from an
+ * advance to the next render's first band. A render always shows the
+ * current state (rendering it twice deforms again; a refresh point's state
+ * shows at the next render, without an advance). */
 int mbc_decoder_render_begin(mbc_decoder *d);
 mbc_render *mbc_decoder_renderer(mbc_decoder *d);
 void mbc_decoder_get_stats(const mbc_decoder *d, mbc_decoder_stats *s);

@@ -247,8 +247,8 @@ void *mbc_render_vertex_memory(mbc_render *r, size_t *bytes);
  * animation engine's deformed mesh: mbc_anim_init_shared). */
 void *mbc_render_band_memory(mbc_render *r, size_t *bytes);
 size_t mbc_render_band_memory_size(unsigned width, unsigned band_lines);
-/* 1 while a frame's vertices are in the cache: a mesh was added and the
- * frame's last band is not rendered yet. */
+/* 1 from mbc_render_begin until the frame's last band (or mbc_render_abort):
+ * the vertex cache or the band memory may be in use. */
 int mbc_render_busy(const mbc_render *r);
 /* End the frame being built or rendered: its remaining bands are not drawn
  * (the next mbc_render_band returns MBC_RENDER_DONE), the band buffers the
