@@ -81,6 +81,9 @@ def main() -> int:
     ap.add_argument("--flash-budget", type=int, default=65536, help="declared core flash budget: exceeding it fails")
     ap.add_argument("--flash-target", type=int, default=32768, help="the issue's target (reported)")
     ap.add_argument("--ram-target", type=int, default=98304, help="the issue's target (reported)")
+    ap.add_argument("--variant", action="append", default=[], metavar="NAME:HOST:ELF",
+                    help="another model's scenario: its host build and M4 image, compared frame by "
+                         "frame; its RAM reported as firmware.m4.NAME.ram_bytes")
     args = ap.parse_args()
     host = subprocess.run([os.path.join(args.build, "fw-host", "fw-host")], stdout=subprocess.PIPE,
                           text=True, check=True).stdout
@@ -116,6 +119,24 @@ def main() -> int:
             if flash > args.flash_budget or ram > args.ram_budget:
                 print("fw_check: the firmware outgrew its declared budget", file=sys.stderr)
                 failed = True
+    for v in args.variant:
+        name, host_bin, elf = v.split(":", 2)
+        vhost, _ = parse(subprocess.run([host_bin], stdout=subprocess.PIPE, text=True, check=True).stdout)
+        frames, extra = parse(run_qemu(BOARDS["m4"], elf))
+        if extra.get("result") != "ok" or not vhost:
+            raise SystemExit(f"fw_check: {name}: scenario failed: {extra.get('result')}")
+        if [h[:2] for h in vhost] != [t[:2] for t in frames]:
+            print(f"fw_check: {name}: frames differ from its host build", file=sys.stderr)
+            failed = True
+        else:
+            print(f"fw_check: m4 {name}: {len(frames)} frames bit-exact with the host")
+        ram = static_ram_bytes(elf) + int(extra.get("stack", "0"))
+        figures[f"firmware.m4.{name}.ram_bytes"] = ram
+        print(f"fw_check: m4 {name}: RAM {ram} B = static + stack {extra.get('stack')} (target "
+              f"{args.ram_target}: {'met' if ram <= args.ram_target else 'NOT met'})")
+        if ram > args.ram_budget:
+            print(f"fw_check: {name}: the firmware outgrew its declared budget", file=sys.stderr)
+            failed = True
     os.makedirs(os.path.join(args.build, "bench"), exist_ok=True)
     with open(os.path.join(args.build, "bench", "firmware.json"), "w") as f:
         json.dump(figures, f, indent=1)

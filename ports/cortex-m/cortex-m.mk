@@ -93,7 +93,42 @@ $(BUILD)/fw-host/fw-host: $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c $(MODELS_OU
 	$(CC) $(CFLAGS_ALL) -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN) -o $@ $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c \
 	    $(MODELS_OUT)/generic_head_model.c $(FW_STREAM_C) $(LIB) $(LDFLAGS)
 
+# The same scenario with CANDIDE-3 (104 vertices, the demo script retargeted
+# to it): the RAM of a smaller model, measured the same way (M4 only).
+FW_C3_GEN := $(BUILD)/fw-gen-c3
+FW_C3_DIR := $(BUILD)/fw-m4-c3
+ifndef FW_GEN_PREBUILT
+$(FW_C3_GEN)/demo.anim: models/demo_10s.anim
+	@mkdir -p $(@D)
+	sed 's/^model generic_head$$/model candide3/' $< > $@
+$(FW_C3_GEN)/stream.mbc: $(BUILD)/linux/mbc-enc $(MODELS_OUT)/candide3.mbm $(FW_C3_GEN)/demo.anim $(BUILD)/demo/head_texture.png
+	$(BUILD)/linux/mbc-enc $(MODELS_OUT)/candide3.mbm $(FW_C3_GEN)/demo.anim --texture $(BUILD)/demo/head_texture.png -o $@
+$(FW_C3_GEN)/fw_stream.c: $(FW_C3_GEN)/stream.mbc $(VENV)/.stamp
+	cd tools && ../$(VPY) -m mbc_pack.csource $(abspath $<) --name fw_stream -o $(abspath $@)
+$(FW_C3_GEN)/fw_model.c: $(MODELS_OUT)/candide3.mbm $(VENV)/.stamp
+	@mkdir -p $(@D)
+	cd tools && ../$(VPY) -m mbc_pack.csource $(abspath $<) --name fw_model -o $(abspath $@)
+endif
+# (its generated headers first: they shadow the generic head's stream)
+FW_C3_CFLAGS = -DFW_MODEL_C3 -I$(FW_C3_GEN)
+$(FW_C3_DIR)/scenario.o: $(FW_DIR)/scenario.c $(wildcard $(FW_DIR)/*.h) $(FW_C3_GEN)/fw_model.c $(FW_C3_GEN)/fw_stream.c
+	@mkdir -p $(@D)
+	$(ARM_CC) -mcpu=cortex-m4 $(FW_C3_CFLAGS) $(FW_CFLAGS) -c -o $@ $<
+$(FW_C3_DIR)/%.o: $(FW_C3_GEN)/%.c
+	@mkdir -p $(@D)
+	$(ARM_CC) -mcpu=cortex-m4 $(FW_CFLAGS) -c -o $@ $<
+$(FW_C3_DIR)/fw.elf: $(CORE_SRC:src/%.c=$(BUILD)/fw-m4/core/%.o) $(BUILD)/fw-m4/port/startup.o \
+    $(BUILD)/fw-m4/port/semihost.o $(BUILD)/fw-m4/port/main.o $(FW_C3_DIR)/scenario.o \
+    $(FW_C3_DIR)/fw_model.o $(FW_C3_DIR)/fw_stream.o $(FW_DIR)/mps2.ld
+	$(ARM_CC) -mcpu=cortex-m4 $(FW_CFLAGS) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) -o $@ $(filter %.o,$^) -lc -lgcc
+$(BUILD)/fw-host-c3/fw-host: $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c $(FW_C3_GEN)/fw_model.c $(FW_C3_GEN)/fw_stream.c $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) $(FW_C3_CFLAGS) -Isrc -I$(FW_DIR) -o $@ $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c \
+	    $(FW_C3_GEN)/fw_model.c $(FW_C3_GEN)/fw_stream.c $(LIB) $(LDFLAGS)
+
 # (the profiling build is only linked here, so that it keeps building)
-test-firmware: models $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf $(BUILD)/fw-host/fw-host $(FW_PROF_DIR)/fw-profile.elf
+test-firmware: models $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf $(BUILD)/fw-host/fw-host $(FW_PROF_DIR)/fw-profile.elf \
+               $(FW_C3_DIR)/fw.elf $(BUILD)/fw-host-c3/fw-host
 	$(PYTHON) scripts/fw_check.py --build $(BUILD) --ram-budget $(FW_RAM_BUDGET) \
-	    --flash-target $(FW_CORE_FLASH_TARGET) --ram-target $(FW_RAM_TARGET)
+	    --flash-target $(FW_CORE_FLASH_TARGET) --ram-target $(FW_RAM_TARGET) \
+	    --variant candide3:$(BUILD)/fw-host-c3/fw-host:$(FW_C3_DIR)/fw.elf

@@ -1,8 +1,9 @@
 /* Firmware workload: the receiver decodes the demo bitstream held in flash
  * (script + spherical texture, written by mbc-enc at build time) with the
- * generic head from flash, and renders every frame at QCIF in bands of 16
- * lines, RGB565, through the display callback. The CRC of each frame's
- * pixels is reported; instructions exclude the CRC itself. */
+ * generic head from flash (or, built with FW_MODEL_C3, CANDIDE-3 and the
+ * same script for it), and renders every frame at QCIF in bands of
+ * FW_BAND lines, RGB565, through the display callback. The CRC of each
+ * frame's pixels is reported; instructions exclude the CRC itself. */
 #include "scenario.h"
 
 #include "mbc/bitstream.h"
@@ -12,7 +13,15 @@
 #include "mbc/render.h"
 #include "crc32.h"
 #include "fw_stream.h"
+#if defined(FW_MODEL_C3)
+#include "fw_model.h"                 /* CANDIDE-3 (ports/cortex-m/cortex-m.mk) */
+#define FW_MODEL fw_model
+#define FW_MODEL_SIZE fw_model_size
+#else
 #include "generic_head_model.h"
+#define FW_MODEL mbc_model_generic_head
+#define FW_MODEL_SIZE mbc_model_generic_head_size
+#endif
 
 #define FW_W 176
 #define FW_H 144
@@ -22,7 +31,11 @@
  * (Cortex-M, armhf), and on 64-bit hosts (pointers in the state). The run
  * fails if the block is too small or more than FW_DECODER_SLACK too big, so
  * the RAM figure stays the decoder's. */
-#if UINTPTR_MAX > 0xFFFFFFFFu
+#if defined(FW_MODEL_C3) && UINTPTR_MAX > 0xFFFFFFFFu
+#define FW_DECODER_BYTES 91120u
+#elif defined(FW_MODEL_C3)
+#define FW_DECODER_BYTES 90784u
+#elif UINTPTR_MAX > 0xFFFFFFFFu
 #define FW_DECODER_BYTES 111392u
 #else
 #define FW_DECODER_BYTES 111056u
@@ -69,7 +82,7 @@ int fw_scenario_run(const fw_platform *p)
     size_t off = 0;
     uint32_t f, last_tick = 0, pending_tick = 0;
     int err, have_pending = 0;
-    if ((err = mbc_model_load(&m, mbc_model_generic_head, mbc_model_generic_head_size, 0)) != MBC_OK)
+    if ((err = mbc_model_load(&m, FW_MODEL, FW_MODEL_SIZE, 0)) != MBC_OK)
         return err;
     if (mbc_decoder_size(&m, &cfg) == 0 || mbc_decoder_size(&m, &cfg) > sizeof decoder_mem)
         return MBC_ESMALL;
