@@ -547,6 +547,10 @@ static void rejects_change_nothing(const char *model)
             continue;
         mbc_decoder_advance(a.d);
         mbc_decoder_advance(b.d);
+        /* the deformed mesh (which may live in the renderer's band memory,
+         * outside anim_sum's block) until the render uses it */
+        assert_memory_equal(mbc_anim_positions(mbc_decoder_anim(a.d)),
+                            mbc_anim_positions(mbc_decoder_anim(b.d)), 12u * tm.m.vertex_count);
         assert_int_equal(mbc_decoder_render(a.d), MBC_OK);
         assert_int_equal(mbc_decoder_render(b.d), MBC_OK);
         assert_int_equal(anim_sum(mbc_decoder_anim(a.d), &tm.m), anim_sum(mbc_decoder_anim(b.d), &tm.m));
