@@ -126,9 +126,14 @@ $(BUILD)/fw-host-c3/fw-host: $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c $(FW_C3_
 	$(CC) $(CFLAGS_ALL) $(FW_C3_CFLAGS) -Isrc -I$(FW_DIR) -o $@ $(FW_DIR)/host_main.c $(FW_DIR)/scenario.c \
 	    $(FW_C3_GEN)/fw_model.c $(FW_C3_GEN)/fw_stream.c $(LIB) $(LDFLAGS)
 
+# (CANDIDE-3 comes from ../shared/data: that variant only where it is)
+ifneq ($(wildcard $(SHARED)/data/candide3.wfm),)
+FW_VARIANTS      := $(FW_C3_DIR)/fw.elf $(BUILD)/fw-host-c3/fw-host
+FW_VARIANT_ARGS  := --variant candide3:$(BUILD)/fw-host-c3/fw-host:$(FW_C3_DIR)/fw.elf
+endif
+
 # (the profiling build is only linked here, so that it keeps building)
 test-firmware: models $(BUILD)/fw-m4/fw.elf $(BUILD)/fw-m7/fw.elf $(BUILD)/fw-host/fw-host $(FW_PROF_DIR)/fw-profile.elf \
-               $(FW_C3_DIR)/fw.elf $(BUILD)/fw-host-c3/fw-host
+               $(FW_VARIANTS)
 	$(PYTHON) scripts/fw_check.py --build $(BUILD) --ram-budget $(FW_RAM_BUDGET) \
-	    --flash-target $(FW_CORE_FLASH_TARGET) --ram-target $(FW_RAM_TARGET) \
-	    --variant candide3:$(BUILD)/fw-host-c3/fw-host:$(FW_C3_DIR)/fw.elf
+	    --flash-target $(FW_CORE_FLASH_TARGET) --ram-target $(FW_RAM_TARGET) $(FW_VARIANT_ARGS)
