@@ -1,6 +1,7 @@
 /* Animation engine state, queues and the per-frame updates of SPEC 6.2 and
  * 6.4 (eq 6.1-6.2). The mesh deformation is in anim_deform.c. */
 #include <stddef.h>
+#include <string.h>
 
 #include "anim_internal.h"
 #include "mbc/error.h"
@@ -192,7 +193,6 @@ static int queue_slot(uint8_t *q, size_t size, uint32_t head, uint8_t *len_io, u
                       uint32_t *slot)
 {
     uint32_t len = *len_io, pos = len, k;
-    size_t b;
     while (pos > 0 && entry_start(q, size, (head + pos - 1) % MBC_ANIM_QUEUE_LEN) > start_ms)
         pos--;
     if (len >= MBC_ANIM_QUEUE_LEN) {
@@ -200,12 +200,9 @@ static int queue_slot(uint8_t *q, size_t size, uint32_t head, uint8_t *len_io, u
             return MBC_ESMALL;
         len--;                              /* drop the latest entry */
     }
-    for (k = len; k > pos; k--) {
-        uint8_t *to = q + size * ((head + k) % MBC_ANIM_QUEUE_LEN);
-        const uint8_t *from = q + size * ((head + k - 1) % MBC_ANIM_QUEUE_LEN);
-        for (b = 0; b < size; b++)
-            to[b] = from[b];
-    }
+    for (k = len; k > pos; k--)
+        memcpy(q + size * ((head + k) % MBC_ANIM_QUEUE_LEN),
+               q + size * ((head + k - 1) % MBC_ANIM_QUEUE_LEN), size);
     *slot = (head + pos) % MBC_ANIM_QUEUE_LEN;
     *len_io = (uint8_t)(len + 1);
     return MBC_OK;
