@@ -117,3 +117,66 @@ def count_loops(edges: np.ndarray) -> int:
             parent[ra] = rb
     components = len({find(v) for v in parent})
     return int(len(edges) - len(parent) + components)
+
+
+def orient_faces(vertices: np.ndarray, triangles: np.ndarray,
+                 centre: np.ndarray) -> Tuple[np.ndarray, np.ndarray, int]:
+    """A consistent orientation, facing away from `centre`.
+
+    Faces joined by an edge that exactly two faces use form connected
+    surfaces; in each, faces are re-wound where needed so that both faces of
+    every such edge run it in opposite directions (breadth first from the
+    surface's first face), then the whole surface is turned over if its
+    area-weighted outward flux, the sum of (centroid - centre) . (b - a) x
+    (c - a), is negative. A surface that cannot be oriented (a Moebius-like
+    strip) is left as it was. Returns (triangles, flipped (M,) bool: the faces
+    re-wound, surfaces that cannot be oriented).
+    """
+    n = len(triangles)
+    tris = np.array(triangles, dtype=np.int64, copy=True)
+    flipped = np.zeros(n, dtype=bool)
+    if n == 0:
+        return tris, flipped, 0
+    faces_of = {}
+    for f, (a, b, c) in enumerate(tris.tolist()):
+        for p, q in ((a, b), (b, c), (c, a)):
+            faces_of.setdefault((min(p, q), max(p, q)), []).append((f, p < q))
+    state = np.full(n, -1, dtype=np.int64)          # 1: re-wind, 0: keep
+    v = np.asarray(vertices, dtype=np.float64)
+    a, b, c = (v[tris[:, k]] for k in range(3))
+    flux = np.einsum("ij,ij->i", (a + b + c) / 3.0 - np.asarray(centre, dtype=np.float64),
+                     np.cross(b - a, c - a))
+    bad = 0
+    for seed in range(n):
+        if state[seed] >= 0:
+            continue
+        state[seed] = 0
+        members, queue, ok = [seed], [seed], True
+        while queue:
+            f = queue.pop()
+            x, y, z = tris[f].tolist()
+            for p, q in ((x, y), (y, z), (z, x)):
+                users = faces_of[(min(p, q), max(p, q))]
+                if len(users) != 2:
+                    continue
+                (f1, d1), (f2, d2) = users
+                g, same = (f2 if f1 == f else f1), d1 == d2
+                want = state[f] ^ int(same)
+                if state[g] < 0:
+                    state[g] = want
+                    members.append(g)
+                    queue.append(g)
+                elif state[g] != want:
+                    ok = False
+        idx = np.array(members, dtype=np.int64)
+        if not ok:
+            bad += 1
+            state[idx] = 0
+            continue
+        signed = np.where(state[idx] == 1, -flux[idx], flux[idx])
+        total, scale = float(signed.sum()), float(np.abs(signed).sum())
+        if total < -1e-9 * scale:
+            state[idx] ^= 1
+    flipped = state == 1
+    tris[flipped] = tris[flipped][:, [0, 2, 1]]
+    return tris, flipped, bad

@@ -11,6 +11,8 @@ validate(model) repairs the model IN PLACE and returns a Report:
     (SPEC 3). Coincident vertices with different jaw weights are kept apart:
     they are a seam the jaw opens (CANDIDE's lips);
   * drops degenerate and duplicate faces, and vertices nothing uses;
+  * re-winds faces to a consistent orientation, each connected surface facing
+    away from the centre (a face wound the other way is culled: a hole);
   * clamps FEP destinations to their AU's range (docs/model-format.md);
   * reports holes and non-manifold edges (errors with strict=True);
   * fills in a default centre (the bounding-box centre).
@@ -24,7 +26,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from .mesh import bbox_diagonal, count_loops, edge_report, merge_map, triangle_areas
+from .mesh import bbox_diagonal, count_loops, edge_report, merge_map, orient_faces, triangle_areas
 from .model import Model, ModelError
 from .readers._common import NAME_RE, NAME_RULE
 
@@ -55,6 +57,7 @@ class Report:
     dropped_faces: int = 0
     holes: int = 0
     non_manifold_edges: int = 0
+    rewound_faces: int = 0
     vertex_map: Optional[np.ndarray] = None
 
 
@@ -371,6 +374,25 @@ class _Validator:
                 raise ModelError(self.au_where(au), "attach and effect vertices are at the same position "
                                                     "(rest length 0)")
 
+    def orient(self) -> None:
+        """Re-wind faces to a consistent orientation facing away from the
+        centre (mesh.orient_faces): a face wound the other way would be culled
+        as a back face and leave a hole."""
+        m = self.m
+        centre = (m.vertices.min(axis=0) + m.vertices.max(axis=0)) / 2 if m.centre is None \
+            else np.asarray(m.centre, dtype=np.float64).reshape(-1)
+        if centre.shape != (3,) or not np.all(np.isfinite(centre)):
+            return                                   # refused by centre() below
+        m.triangles, flipped, bad = orient_faces(m.vertices, m.triangles, centre)
+        self.report.rewound_faces = int(np.count_nonzero(flipped))
+        if flipped.any():
+            items = [self.face(int(i)) for i in np.flatnonzero(flipped)]
+            self.warn(f"{self.src}: re-wound {len(items)} face(s) so that neighbours agree and each "
+                      f"surface faces away from the centre: {self.examples(items)}")
+        if bad:
+            self.problem(f"{self.src}: {bad} surface(s) cannot be oriented consistently "
+                         f"(a Moebius-like strip): left as they are")
+
     def check_topology(self) -> None:
         t = self.m.triangles
         edges, uses, inconsistent, face_of = edge_report(t)
@@ -435,6 +457,7 @@ class _Validator:
             self.drop_faces(diag)
             self.compact(kept_apart)
         self.check_rest_lengths(diag)
+        self.orient()
         self.check_topology()
         self.check_limits()
         self.centre()

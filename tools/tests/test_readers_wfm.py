@@ -121,7 +121,12 @@ def test_candide3_validates(shared):
     assert (r.merged_vertices, r.dropped_vertices) == (11, 1)
     assert m.vertices.shape == (101, 3) and m.triangles.shape == (184, 3)
     assert r.holes == 1                                  # the outer rim; merging closed the mouth
-    assert r.non_manifold_edges == 32                    # CANDIDE's winding is not consistent
+    # CANDIDE's winding is neither ours nor consistent (32 edges run the same way by both
+    # faces): re-wound, every face agrees with its neighbours and the mask faces +z
+    assert r.non_manifold_edges == 0 and r.rewound_faces == 160
+    v, t = m.vertices, m.triangles
+    normal_z = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])[:, 2]
+    assert np.count_nonzero(normal_z > 0) == 172         # the rest: nose and rim sides
     assert len(m.extras["candide_animation_units"]) == 65
     # units follow the new indices: AUV11 moved vertex 40 first, still the same position
     jaw = next(u for u in m.extras["candide_animation_units"] if u["name"].startswith("AUV11"))

@@ -5,7 +5,7 @@ import pytest
 
 from mbc_pack.model import ActionUnit, Expression, Jaw, Model, ModelError
 from mbc_pack.readers import read_model
-from mbc_pack.validate import validate
+from mbc_pack.validate import _same_cycle, validate
 
 CUBE_V = [(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1), (-1, -1, 1), (1, -1, 1), (1, 1, 1), (-1, 1, 1)]
 CUBE_F = [(0, 3, 2), (0, 2, 1), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4),
@@ -174,13 +174,61 @@ def test_edge_shared_by_three_faces():
 def test_inconsistent_orientation():
     faces = list(CUBE_F)
     faces[0] = (0, 2, 3)                          # one triangle wound the wrong way
-    r = validate(cube(faces=faces))
-    # its three edges each meet a neighbour that runs them the same way
-    assert r.non_manifold_edges == 3
-    warn = next(w for w in r.warnings if "orientation" in w)
-    assert warn.startswith("cube.test: 3 edge(s) where the two faces disagree on orientation")
+    m = cube(faces=faces)
+    r = validate(m)
+    # re-wound to agree with its neighbours: a closed, consistent mesh again
+    assert r.rewound_faces == 1 and r.non_manifold_edges == 0 and r.holes == 0
+    assert _same_cycle(m.triangles[0], np.array(CUBE_F[0]))
+    assert any(w.startswith("cube.test: re-wound 1 face(s) so that neighbours agree") and "face 0" in w
+               for w in r.warnings)
+    assert validate(cube(faces=faces), strict=True).rewound_faces == 1      # a repair, not an error
+
+
+def test_inward_mesh_turned_outward():
+    """A consistent mesh wound inside out (every face clockwise seen from
+    outside) faces away from the centre after validation; so does a surface
+    that is half right (the majority does not decide: the centre does)."""
+    inward = [(a, c, b) for a, b, c in CUBE_F]
+    m = cube(faces=inward)
+    r = validate(m)
+    assert r.rewound_faces == 12 and r.non_manifold_edges == 0
+    assert all(_same_cycle(t, np.array(f)) for t, f in zip(m.triangles, CUBE_F))
+    mixed = inward[:7] + list(CUBE_F[7:])
+    m = cube(faces=mixed)
+    assert validate(m).rewound_faces == 7
+    assert all(_same_cycle(t, np.array(f)) for t, f in zip(m.triangles, CUBE_F))
+    # an outward mesh is left alone
+    m = cube()
+    assert validate(m).rewound_faces == 0 and m.triangles.tolist() == [list(f) for f in CUBE_F]
+
+
+def _moebius(n=6, half=0.3):
+    """A Moebius strip of n quads (2 triangles each): no consistent orientation."""
+    v = []
+    for k in range(n):
+        t = 2 * np.pi * k / n
+        for s in (half, -half):
+            v.append((np.cos(t) * (1 + s * np.cos(t / 2)), np.sin(t) * (1 + s * np.cos(t / 2)), s * np.sin(t / 2)))
+    top = [2 * k for k in range(n)] + [1]         # after a full turn top and bottom swap
+    bot = [2 * k + 1 for k in range(n)] + [0]
+    f = []
+    for k in range(n):
+        a, b, c, d = top[k], top[k + 1], bot[k + 1], bot[k]
+        f += [(a, b, c), (a, c, d)]
+    return Model(name="strip", vertices=np.array(v), triangles=np.array(f, np.int64), source="strip.test",
+                 centre=np.zeros(3))
+
+
+def test_moebius_strip_cannot_be_oriented():
+    m = _moebius()
+    before = m.triangles.copy()
+    r = validate(m)
+    assert r.rewound_faces == 0 and m.triangles.tolist() == before.tolist()
+    assert any(w == "strip.test: 1 surface(s) cannot be oriented consistently (a Moebius-like strip): "
+                    "left as they are" for w in r.warnings)
+    assert r.non_manifold_edges >= 1              # the edge where the twist closes
     with pytest.raises(ModelError):
-        validate(cube(faces=faces), strict=True)
+        validate(_moebius(), strict=True)
 
 
 # ---- vertices nothing uses ----------------------------------------------------------------
