@@ -52,6 +52,7 @@ ANCHORS: Dict[str, str] = {
     "firmware.m4.flash_core_bytes": "target <= 32 KB",
     "firmware.m4.ram_bytes": "target <= 96 KB",
     "firmware.m4.candide3.ram_bytes": "target <= 96 KB (CANDIDE-3, 104 vertices)",
+    "firmware.m4.candide3.instr_per_frame_qcif": "target <= 1.68 M (CANDIDE-3, 184 triangles)",
     "firmware.m4.instr_per_frame_qcif": "target <= 1.68 M",
 }
 

@@ -131,9 +131,12 @@ def main() -> int:
         else:
             print(f"fw_check: m4 {name}: {len(frames)} frames bit-exact with the host")
         ram = static_ram_bytes(elf) + int(extra.get("stack", "0"))
+        instr = round(sum(t[2] for t in frames) / max(len(frames), 1))
         figures[f"firmware.m4.{name}.ram_bytes"] = ram
+        figures[f"firmware.m4.{name}.instr_per_frame_{extra.get('scenario', 'anim')}"] = instr
         print(f"fw_check: m4 {name}: RAM {ram} B = static + stack {extra.get('stack')} (target "
-              f"{args.ram_target}: {'met' if ram <= args.ram_target else 'NOT met'})")
+              f"{args.ram_target}: {'met' if ram <= args.ram_target else 'NOT met'}), "
+              f"{instr / 1e6:.3f} M instructions a frame")
         if ram > args.ram_budget:
             print(f"fw_check: {name}: the firmware outgrew its declared budget", file=sys.stderr)
             failed = True

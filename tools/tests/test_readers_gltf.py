@@ -186,4 +186,4 @@ def test_lee_perry_smith_scan(shared):
     assert report.merged_vertices == 435
     assert m.vertices.shape == (8844, 3)
     assert m.triangles.shape == (17684, 3)
-    assert (report.dropped_faces, report.holes, report.non_manifold_edges) == (0, 0, 0)
+    assert (report.dropped_faces, report.holes, report.non_manifold_edges, report.rewound_faces) == (0, 0, 0, 0)
