@@ -134,9 +134,8 @@ def orient_faces(vertices: np.ndarray, triangles: np.ndarray,
     """
     n = len(triangles)
     tris = np.array(triangles, dtype=np.int64, copy=True)
-    flipped = np.zeros(n, dtype=bool)
     if n == 0:
-        return tris, flipped, 0
+        return tris, np.zeros(0, dtype=bool), 0
     faces_of = {}
     for f, (a, b, c) in enumerate(tris.tolist()):
         for p, q in ((a, b), (b, c), (c, a)):

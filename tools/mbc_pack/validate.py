@@ -379,11 +379,7 @@ class _Validator:
         centre (mesh.orient_faces): a face wound the other way would be culled
         as a back face and leave a hole."""
         m = self.m
-        centre = (m.vertices.min(axis=0) + m.vertices.max(axis=0)) / 2 if m.centre is None \
-            else np.asarray(m.centre, dtype=np.float64).reshape(-1)
-        if centre.shape != (3,) or not np.all(np.isfinite(centre)):
-            return                                   # refused by centre() below
-        m.triangles, flipped, bad = orient_faces(m.vertices, m.triangles, centre)
+        m.triangles, flipped, bad = orient_faces(m.vertices, m.triangles, m.centre)
         self.report.rewound_faces = int(np.count_nonzero(flipped))
         if flipped.any():
             items = [self.face(int(i)) for i in np.flatnonzero(flipped)]
@@ -457,10 +453,10 @@ class _Validator:
             self.drop_faces(diag)
             self.compact(kept_apart)
         self.check_rest_lengths(diag)
+        self.centre()                    # (the orientation faces away from it)
         self.orient()
         self.check_topology()
         self.check_limits()
-        self.centre()
         return self.report
 
 
