@@ -1,6 +1,7 @@
-/* Conformance of the rendering engine on the generic head (issue 4): the
- * fixed-point receiver (animation, transformation, rasteriser) against the
- * OSMesa oracle fed the same eye-space triangles, spherical texture
+/* Conformance of the rendering engine on the generic head (issue 4), and on
+ * CANDIDE-3 where ../shared/data has it (an open mask: a rim, a mouth slit):
+ * the fixed-point receiver (animation, transformation, rasteriser) against
+ * the OSMesa oracle fed the same eye-space triangles, spherical texture
  * coordinates (seam and pole corrections applied), camera and filter, for
  * neutral and every expression at the head orientations of SPEC 6.4.
  * PSNR over the whole frame: >= 40 dB nearest, >= 45 dB bilinear. */
@@ -33,6 +34,8 @@ static const int orientations[5][3] = { { 0, 0, 0 }, { -10, -20, 5 }, { -10, 0, 
 static const uint8_t clear_rgb[3] = { 20, 24, 32 };
 
 typedef struct fixture {
+    const char *name;
+    long min_covered;                   /* pixels the oracle's frame must cover */
     uint8_t *blob;
     mbc_model m;
     mbc_anim *anim;
@@ -65,7 +68,7 @@ static void make_texture(uint8_t *t)
         }
 }
 
-static int setup(void **state)
+static int setup_model(void **state, const char *file, const char *name, long min_covered)
 {
     char path[512];
     size_t len, rsize;
@@ -73,9 +76,11 @@ static int setup(void **state)
     mbc_q16_t centre[3];
     uint32_t i;
     fixture *f;
-    if (!tu_file_exists(tu_model_path("generic_head.mbm", path, sizeof path)))
+    if (!tu_file_exists(tu_model_path(file, path, sizeof path)))
         return -1;
     f = calloc(1, sizeof *f);
+    f->name = name;
+    f->min_covered = min_covered;
     f->blob = tu_read_file(path, &len);
     assert_int_equal(mbc_model_load(&f->m, f->blob, len, 0), MBC_OK);
     f->anim_size = mbc_anim_size(f->m.vertex_count, f->m.triangle_count);
@@ -115,6 +120,9 @@ static int setup(void **state)
     *state = f;
     return 0;
 }
+
+static int setup_head(void **state) { return setup_model(state, "generic_head.mbm", "generic head", 3000); }
+static int setup_candide(void **state) { return setup_model(state, "candide3.mbm", "CANDIDE-3", 2500); }
 
 static int teardown(void **state)
 {
@@ -236,8 +244,9 @@ static double render_case(fixture *f, int fep, const int deg[3], int bilinear)
         double d = (double)f->ours[i] - f->theirs[i];
         se += d * d;
     }
-    /* the head must be on the picture: a frame of background matches trivially */
-    assert_true(mbc_ref_count_covered(f->theirs, W, H, clear_rgb) > 3000);
+    /* the head must be on the picture: a frame of background matches trivially
+     * (the head covers 4,000-5,000 pixels here, CANDIDE's mask 3,000-5,200) */
+    assert_true(mbc_ref_count_covered(f->theirs, W, H, clear_rgb) > f->min_covered);
     return se == 0 ? 99.0 : 10.0 * log10(255.0 * 255.0 * W * H * 3 / se);
 }
 
@@ -253,24 +262,31 @@ static void run_all(void **state, int bilinear, double min_psnr)
             sum += p;
             n++;
         }
-    printf("# generic head, %d expressions x 5 orientations, %s: PSNR vs OSMesa mean %.2f dB, worst %.2f dB "
-           "(bound %.0f dB)\n", (int)f->m.fep_count + 1, bilinear ? "bilinear" : "nearest", sum / n, worst, min_psnr);
+    printf("# %s, %d expressions x 5 orientations, %s: PSNR vs OSMesa mean %.2f dB, worst %.2f dB "
+           "(bound %.0f dB)\n", f->name, (int)f->m.fep_count + 1, bilinear ? "bilinear" : "nearest", sum / n,
+           worst, min_psnr);
     assert_true(worst >= min_psnr);
 }
 
-static void test_head_nearest(void **state) { run_all(state, 0, MIN_PSNR_NEAREST); }
-static void test_head_bilinear(void **state) { run_all(state, 1, MIN_PSNR_BILINEAR); }
+static void test_nearest(void **state) { run_all(state, 0, MIN_PSNR_NEAREST); }
+static void test_bilinear(void **state) { run_all(state, 1, MIN_PSNR_BILINEAR); }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_head_nearest),
-        cmocka_unit_test(test_head_bilinear),
+        cmocka_unit_test(test_nearest),
+        cmocka_unit_test(test_bilinear),
     };
     char path[512];
+    int failed;
     if (!tu_file_exists(tu_model_path("generic_head.mbm", path, sizeof path))) {
         printf("test_conformance: no generic_head.mbm (make models): skipped\n");
         return 0;
     }
-    return cmocka_run_group_tests(tests, setup, teardown);
+    failed = cmocka_run_group_tests_name("generic head", tests, setup_head, teardown);
+    if (!tu_file_exists(tu_model_path("candide3.mbm", path, sizeof path))) {
+        printf("test_conformance: no candide3.mbm (../shared/data/candide3.wfm absent): CANDIDE-3 skipped\n");
+        return failed;
+    }
+    return failed + cmocka_run_group_tests_name("CANDIDE-3", tests, setup_candide, teardown);
 }
