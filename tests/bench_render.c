@@ -4,7 +4,10 @@
  *
  *   bench_render [SCENE_DIR] [--size WxH] [--filter nearest|linear]
  *                [--tex 565|888] [--out 565|888] [--band N] [--poses N]
- *                [--no-ref] [--dump DIR] [--quiet]
+ *                [--no-ref] [--dump DIR] [--quiet] [--min-psnr DB]
+ *
+ * --min-psnr: exit status 3 when a pose's frame is below DB against the
+ * oracle (the conformance check of `make test-scene`, tests/render.mk).
  *
  * Instruction counts: run under callgrind and count only the frame function,
  *   valgrind --tool=callgrind --toggle-collect=bench_frame \
@@ -248,7 +251,7 @@ int main(int argc, char **argv)
     mbc_ref_mesh rmesh;
     mbc_ref_texture rtex;
     uint8_t *ours = NULL, *theirs = NULL;
-    double sum_se = 0, min_psnr = (double)INFINITY;
+    double sum_se = 0, min_psnr = (double)INFINITY, bound = -1.0;
     long sum_diff = 0, identical = 0;
 
     memset(&b, 0, sizeof(b));
@@ -273,6 +276,8 @@ int main(int argc, char **argv)
             b.poses = atoi(argv[++i]);
         } else if (!strcmp(a, "--dump") && i + 1 < argc) {
             b.dump = argv[++i];
+        } else if (!strcmp(a, "--min-psnr") && i + 1 < argc) {
+            bound = atof(argv[++i]);
         } else if (!strcmp(a, "--no-ref")) {
             use_ref = 0;
         } else if (!strcmp(a, "--quiet")) {
@@ -282,7 +287,7 @@ int main(int argc, char **argv)
         } else {
             fprintf(stderr, "usage: bench_render [SCENE] [--size WxH] [--filter nearest|linear] "
                             "[--tex 565|888] [--out 565|888] [--band N] [--poses N] [--no-ref] "
-                            "[--dump DIR] [--quiet]\n");
+                            "[--dump DIR] [--quiet] [--min-psnr DB]\n");
             return 1;
         }
     }
@@ -461,5 +466,10 @@ int main(int argc, char **argv)
     free(ours);
     free(theirs);
     mbc_bench_scene_free(&b.sc);
+    if (use_ref && bound >= 0 && !(min_psnr >= bound)) {
+        fprintf(stderr, "bench_render: %dx%d %s: worst frame %.2f dB, below the bound %.1f dB\n", b.w, b.h,
+                b.linear ? "bilinear" : "nearest", min_psnr, bound);
+        return 3;
+    }
     return 0;
 }

@@ -7,6 +7,8 @@
 #                            QVGA, nearest and bilinear (needs valgrind, OSMesa)
 #   make render-bench-bin    just build $(BUILD)/tests/bench_render
 #   make render-golden-regen rewrite tests/golden/render/*.ppm on purpose
+#   make test-scene          conformance on the shared scene (part of make test;
+#                            skipped without ../shared/bench/scene)
 #
 # The cmocka tests tests/test_render*.c need nothing here: the generic
 # $(BUILD)/tests/% rule builds them.
@@ -21,7 +23,7 @@ RB_OSMESA_CFLAGS := $(shell pkg-config --cflags osmesa 2>/dev/null)
 RB_OSMESA_LIBS   := $(or $(shell pkg-config --libs osmesa 2>/dev/null),-lOSMesa)
 RB_OPT      ?= -O2
 
-.PHONY: render-bench render-bench-bin render-golden-regen
+.PHONY: render-bench render-bench-bin render-golden-regen test-scene
 
 $(RB_DIR)/ref_render.o: ports/linux/ref_render.c ports/linux/ref_render.h
 	@mkdir -p $(@D)
@@ -37,6 +39,19 @@ $(RB_BIN): tests/bench_render.c $(RB_DIR)/ref_render.o $(RB_DIR)/bench_scene.o $
 	    $(LIB) $(RB_OSMESA_LIBS) -lm $(LDFLAGS)
 
 render-bench-bin: $(RB_BIN)
+
+# Conformance on the shared benchmark scene (issue 4): every pose's frame against
+# OSMesa with the same filter, >= 40 dB nearest and >= 45 dB bilinear, at QCIF and
+# QVGA, RGB888 and RGB565 (texture and output; the oracle quantised to RGB565).
+TEST_SCENE_CASES := nearest:40 linear:45
+test-scene: $(RB_BIN)
+	@if [ ! -f $(RB_SCENE)/head.obj ]; then echo "test-scene: no $(RB_SCENE): skipped"; exit 0; fi; \
+	for s in 176x144 320x240; do for c in $(TEST_SCENE_CASES); do for p in 888 565; do \
+	  f=$${c%%:*}; m=$${c##*:}; \
+	  out=$$($(RB_BIN) $(RB_SCENE) --size $$s --filter $$f --tex $$p --out $$p --quiet \
+	         --poses $(RB_POSES) --min-psnr $$m) || { echo "test-scene: $$s $$f RGB$$p FAILED"; exit 1; }; \
+	  echo "test-scene: $$s $$f RGB$$p (bound $$m dB):$$(echo "$$out" | sed -n 's/^# mean PSNR/ mean PSNR/p')"; \
+	done; done; done
 
 # Ir per frame: callgrind counts bench_frame (transform + render) and
 # bench_render_only (render); PSNR against OSMesa with an RGB888 texture and
