@@ -18,7 +18,14 @@ extern "C" {
 #define MBC_MODEL_VERSION_MINOR 0
 #define MBC_MODEL_MAX_VERTICES 65535u
 #define MBC_MODEL_MAX_TRIANGLES 65535u
+/* AUs a model may define (the packed format's limit). A receiver built for a
+ * known model library may lower it (-DMBC_MODEL_MAX_AUS=32, 1..64; the
+ * Cortex-M firmware does): every AU-indexed array of the parser and the
+ * animation state shrinks, and models with more AUs are refused
+ * (MBC_ELIMIT). The whole build must use one value. */
+#ifndef MBC_MODEL_MAX_AUS
 #define MBC_MODEL_MAX_AUS 64u
+#endif
 #define MBC_MODEL_MAX_FEPS 32u
 #define MBC_MODEL_MAX_FEATURE_POINTS 64u
 #define MBC_MODEL_MAX_SECTIONS 64u

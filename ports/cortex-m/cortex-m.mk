@@ -33,13 +33,17 @@ FW_RENDER_MODES := -DMBC_RENDER_NO_TEX888 -DMBC_RENDER_NO_OUT888 -DMBC_RENDER_NO
 # (src/bs_code.h; -0.5 KB). The host build, which has both, gives the same
 # frames: the bit-exactness test compares them.
 FW_RECEIVER_ONLY := -DMBC_BS_DECODE_ONLY
+# The firmware's models define at most 32 AUs (the generic head and CANDIDE-3
+# have 27): the parser's and the animation state's AU-indexed arrays are sized
+# for 32, not the format's 64 (-0.8 KB RAM); a model with more is refused.
+FW_MAX_AUS := -DMBC_MODEL_MAX_AUS=32u
 # The fast rows and pixel loops (raster_span.c) at -O2: its register
 # allocation spills less in the span and pixel loops (-1.5 % instructions a
 # frame, +0.3 KB); the rare paths beside them (raster_general.c: general
 # spans, untextured rows) stay -Os (-0.17 KB for +0.25 %); -O2 elsewhere
 # costs flash for nothing (raster_setup.c: +5.6 KB, slower).
 FW_OPT_raster_span ?= -O2
-FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) $(FW_RECEIVER_ONLY) \
+FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) $(FW_RECEIVER_ONLY) $(FW_MAX_AUS) \
                -fno-unwind-tables -fno-asynchronous-unwind-tables $(WARN) -Iinclude -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN)
 FW_LDFLAGS   = -nostartfiles -T $(FW_DIR)/mps2.ld -Wl,--gc-sections \
                -Wl,--defsym=FLASH_BUDGET=$(FW_FLASH_BUDGET) -Wl,--defsym=RAM_BUDGET=$(FW_RAM_BUDGET) \

@@ -27,18 +27,25 @@
 #define FW_H 144
 #define FW_BAND 8
 /* mbc_decoder_size() at QCIF in FW_BAND-line bands, 256x128 texture, the
- * default set-up cache (MBC_RENDER_SETUP_CACHE): on 32-bit targets
- * (Cortex-M, armhf), and on 64-bit hosts (pointers in the state). The run
- * fails if the block is too small or more than FW_DECODER_SLACK too big, so
- * the RAM figure stays the decoder's. */
-#if defined(FW_MODEL_C3) && UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES 91120u
-#elif defined(FW_MODEL_C3)
-#define FW_DECODER_BYTES 90784u
-#elif UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES 111392u
+ * default set-up cache (MBC_RENDER_SETUP_CACHE): on 64-bit hosts (pointers
+ * in the state), on 32-bit ones (armhf), and on the firmware, built with
+ * MBC_MODEL_MAX_AUS 32 (cortex-m.mk). The run fails if the block is too
+ * small or more than FW_DECODER_SLACK too big, so the RAM figure stays the
+ * decoder's. */
+#if UINTPTR_MAX > 0xFFFFFFFFu
+#define FW_DECODER_BYTES_GH 111392u
+#define FW_DECODER_BYTES_C3 91120u
+#elif MBC_MODEL_MAX_AUS == 32
+#define FW_DECODER_BYTES_GH 110256u
+#define FW_DECODER_BYTES_C3 89984u
 #else
-#define FW_DECODER_BYTES 111056u
+#define FW_DECODER_BYTES_GH 111056u
+#define FW_DECODER_BYTES_C3 90784u
+#endif
+#if defined(FW_MODEL_C3)
+#define FW_DECODER_BYTES FW_DECODER_BYTES_C3
+#else
+#define FW_DECODER_BYTES FW_DECODER_BYTES_GH
 #endif
 #define FW_DECODER_SLACK 64u
 #define FW_TAIL_FRAMES 12
