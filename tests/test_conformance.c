@@ -245,7 +245,7 @@ static double render_case(fixture *f, int fep, const int deg[3], int bilinear)
         se += d * d;
     }
     /* the head must be on the picture: a frame of background matches trivially
-     * (the head covers 4,000-5,000 pixels here, CANDIDE's mask 3,000-5,200) */
+     * (the head covers 4,960-5,200 pixels here, CANDIDE's mask 2,980-3,450) */
     assert_true(mbc_ref_count_covered(f->theirs, W, H, clear_rgb) > f->min_covered);
     return se == 0 ? 99.0 : 10.0 * log10(255.0 * 255.0 * W * H * 3 / se);
 }
