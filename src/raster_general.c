@@ -26,9 +26,11 @@ void r_span_general(const mbc_render *r, const r_tctx *t, uint16_t *zb, uint8_t 
             m >>= 1;
         if (m == 0)
             du = ddu = dv = ddv = 0;
+        /* the segment's depth starts clamped as on the fast path: a pixel
+         * whose depth rounds below the near plane is drawn at 0, not dropped */
         pixels((const uint8_t *)r->tex.texels, r->tex.log2_width, r->tex.width - 1u,
-               (int32_t)r->tex.height - 1, zb, p, m + 1, z, t->dz_q15, k.u, du, ddu, k.v, dv,
-               ddv, l, t->dl_q16, tf, of, bil, lit, depth, 1);
+               (int32_t)r->tex.height - 1, zb, p, m + 1, r_z_clamp(z), t->dz_q15, k.u, du, ddu, k.v,
+               dv, ddv, l, t->dl_q16, tf, of, bil, lit, depth, 1);
         m++;
         n -= m;
         zb += m;

@@ -437,7 +437,10 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
             if (s2->w_q30 < wmin) wmin = s2->w_q30;
             rcpmax = r_rcp_q23(wmin);
             amax = ((int64_t)(c.wx < 0 ? -c.wx : c.wx) * rcpmax) >> 23;
-            c.mlim = amax <= ((int64_t)1 << 24) ? R_SEG : (int32_t)mbc_sdiv64((int64_t)1 << 28, amax);
+            /* (2^28 / amax < 16 here: one 32-bit division while amax fits 32 bits) */
+            c.mlim = amax <= ((int64_t)1 << 24) ? R_SEG
+                     : amax < ((int64_t)1 << 32) ? (int32_t)((1u << 28) / (uint32_t)amax)
+                                                  : (int32_t)mbc_sdiv64((int64_t)1 << 28, amax);
             if (c.mlim > R_SEG) c.mlim = R_SEG;
             /* v over the triangle lies between its corner values; the steps stay
              * within (range / 128 + 2^-8 texel) of it */
@@ -450,21 +453,31 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
             margin = ((hi - lo) >> 7) + (1 << 12);
             c.vsafe = !g.sat && lo >= margin && hi + margin < ((int32_t)r->tex.height << R_TEXF);
             /* does the Taylor bound |s| m (a m)^2 <= 2^-8 texel hold for every
-             * span of up to mlim + 1 pixels? |du/dx| <= (|U_x| + u |W_x|) / W */
+             * span of up to mlim + 1 pixels? |du/dx| <= (|U_x| + u |W_x|) / W.
+             * The span knots compute in 32-bit factors: gradients and texel
+             * derivatives that do not fit take the general path. With mlim 0
+             * (amax > 2^28) every span of two pixels or more is general and a
+             * single pixel's knot takes no derivative: nothing to bound. */
             uhi = tu[0] > tu[1] ? tu[0] : tu[1];
             if (tu[2] > uhi) uhi = tu[2];
-            smax = ((((c.ux_q28 < 0 ? -c.ux_q28 : c.ux_q28) * rcpmax) >> (31 - r->tex.log2_width)) +
-                    ((((int64_t)uhi << (r->tex.log2_width + R_TEXF - 16)) * amax) >> 32));
-            {
+            if (c.mlim == 0) {
+                smax = (int64_t)1 << 35;
+            } else if ((((uint64_t)c.ux_q28 + ((uint64_t)1 << 31)) |
+                        ((uint64_t)c.vx_q28 + ((uint64_t)1 << 31))) >> 32) {
+                c.vsafe = 0; /* |U_x| or |V_x| >= 2^31 */
+                smax = (int64_t)1 << 35;
+            } else {
+                /* |U_x|, |V_x| <= 2^31, rcpmax < 2^32, texels Q20 below 2^31 and
+                 * amax <= 2^28: every product fits 63 bits */
                 int64_t sv = (((c.vx_q28 < 0 ? -c.vx_q28 : c.vx_q28) * rcpmax) >> (31 - r->tex.log2_height)) +
                              (((int64_t)hi * amax) >> 32);
-                if (sv > smax) smax = sv;
+                smax = ((((c.ux_q28 < 0 ? -c.ux_q28 : c.ux_q28) * rcpmax) >> (31 - r->tex.log2_width)) +
+                        ((((int64_t)uhi << (r->tex.log2_width + R_TEXF - 16)) * amax) >> 32));
+                if (sv > smax)
+                    smax = sv;
+                if ((uint64_t)smax >> 30)
+                    c.vsafe = 0; /* smax >= 2^30 */
             }
-            /* the span knots compute in 32-bit factors: gradients and texel
-             * derivatives that do not fit take the general path */
-            if ((((uint64_t)c.ux_q28 + ((uint64_t)1 << 31)) | ((uint64_t)c.vx_q28 + ((uint64_t)1 << 31)) |
-                 ((uint64_t)smax << 2)) >> 32)
-                c.vsafe = 0; /* |U_x| or |V_x| >= 2^31, or smax >= 2^30 */
             /* no span is longer than the triangle is wide (a span of n pixels
              * has n - 1 <= (x_max - x_min) / 256) */
             {

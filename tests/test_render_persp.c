@@ -280,6 +280,80 @@ static void test_random_triangles(void **state)
     assert_true(worst_all < 0.01);
 }
 
+/* Triangles seen edge-on, from the near plane to far behind it within a
+ * few pixels, with the far plane at its limit (F = 256 D): the steepest w
+ * gradients the set-up can meet. Every pixel drawn must be the texture's
+ * one colour (the sanitizer builds of this test also catch an overflow or
+ * an out-of-texture read: the Taylor bound's products once overflowed
+ * here). */
+static void test_edge_on_far_camera(void **state)
+{
+    const int n = tu_under_valgrind() ? 300 : 3000;
+    mbc_render_camera cam = tr_camera(W, H, 1.0, 256.0, 60.0);
+    uint8_t *texels = malloc((size_t)TW * TH * 3);
+    mbc_texture tex;
+    mbc_render_params p;
+    mbc_render_mesh mesh;
+    int32_t e[9];
+    uint16_t uv[6], tris[3] = {0, 1, 2};
+    uint32_t seed = 7;
+    long drawn = 0;
+    tr_ctx c;
+    int i, k, x, y;
+    (void)state;
+
+    for (i = 0; i < TW * TH; i++) {
+        texels[3 * i] = 200;
+        texels[3 * i + 1] = 100;
+        texels[3 * i + 2] = 50;
+    }
+    assert_int_equal(tr_open(&c, W, H, H, MBC_PIX_RGB888, 3, 4), MBC_OK);
+    assert_int_equal(mbc_render_set_camera(c.r, &cam), MBC_OK);
+    assert_int_equal(mbc_texture_init(&tex, texels, TW, TH, MBC_PIX_RGB888), MBC_OK);
+    memset(&p, 0, sizeof(p));
+    p.texture = &tex;
+    p.flags = MBC_RENDER_NO_CULL;
+    memset(&mesh, 0, sizeof(mesh));
+    mesh.vertex_count = 3;
+    mesh.triangle_count = 1;
+    mesh.pos_q16 = e;
+    mesh.uv = uv;
+    mesh.tris = tris;
+    for (i = 0; i < n; i++) {
+        double za, zb, dx, cy;
+        seed = seed * 1664525u + 1013904223u;
+        za = 1.001 + (seed >> 8) % 1000 / 1000.0;
+        seed = seed * 1664525u + 1013904223u;
+        zb = 200 + (seed >> 8) % 55;
+        seed = seed * 1664525u + 1013904223u;
+        dx = (seed >> 8) % 100 / 5000.0;        /* B up to about 2.5 pixels right of A */
+        seed = seed * 1664525u + 1013904223u;
+        cy = (seed >> 8) % 1000 / 2000.0;       /* C up to 60 pixels below A */
+        e[0] = tr_q16(0.01 * za); e[1] = 0; e[2] = tr_q16(za);
+        e[3] = tr_q16((0.01 + dx) * zb); e[4] = tr_q16(0.001 * zb); e[5] = tr_q16(zb);
+        e[6] = tr_q16(0.01 * za); e[7] = tr_q16(cy * za); e[8] = tr_q16(za);
+        for (k = 0; k < 6; k++) {
+            seed = seed * 1664525u + 1013904223u;
+            uv[k] = (uint16_t)((k & 1) ? 1000 + (seed >> 16) % 63000 : (seed >> 16));
+        }
+        assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
+        assert_int_equal(mbc_render_add_mesh(c.r, &mesh), MBC_OK);
+        assert_int_equal(mbc_render_frame(c.r), MBC_OK);
+        for (y = 0; y < H; y++)
+            for (x = 0; x < W; x++) {
+                uint32_t px = tr_px(&c, x, y);
+                if (px != 0) {
+                    assert_int_equal(px, 0xC86432u);
+                    drawn++;
+                }
+            }
+    }
+    print_message("edge-on triangles, far plane 256 D: %d frames, %ld pixels drawn\n", n, drawn);
+    assert_true(drawn > 8L * n);                 /* 12.8 a frame measured */
+    tr_close(&c);
+    free(texels);
+}
+
 /* The exact reciprocal floor(2^53 / w) over its range. */
 static void test_reciprocal(void **state)
 {
@@ -299,6 +373,7 @@ int main(void)
         cmocka_unit_test(test_reciprocal),
         cmocka_unit_test(test_grazing_floor),
         cmocka_unit_test(test_random_triangles),
+        cmocka_unit_test(test_edge_on_far_camera),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
