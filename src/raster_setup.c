@@ -233,8 +233,12 @@ R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t
 }
 
 /* The plane in 32 bits (depth, light): gradients rounded to the attribute's
- * own fraction, the reference value from them; gx64, unless NULL, gets the
- * e16 x gradient. */
+ * own fraction, the reference value from the e16 gradients; gx64, unless
+ * NULL, gets the e16 x gradient. A sliver's gradient may exceed 32 bits: it
+ * is kept modulo 2^32, as the plane is evaluated (r_z_at: exact there), but
+ * the reference value's offsets are fractions of a pixel, so a wrapped
+ * gradient cannot give it (it once did: tests/test_render_persp.c,
+ * test_sliver_depth_wraps). */
 R_ALWAYS_INLINE void plane32(r_geo *g, int32_t a0, int32_t a1, int32_t a2, uint32_t *c,
                              int32_t *gx, int32_t *gy, int64_t *gx64)
 {
@@ -242,9 +246,9 @@ R_ALWAYS_INLINE void plane32(r_geo *g, int32_t a0, int32_t a1, int32_t a2, uint3
     gradients(g, a0, a1, a2, &x, &y);
     if (gx64)
         *gx64 = x;
-    *gx = (int32_t)((x + 0x8000) >> 16);
-    *gy = (int32_t)((y + 0x8000) >> 16);
-    *c = (uint32_t)a0 + (uint32_t)(((int64_t)*gx * g->ox + (int64_t)*gy * g->oy) >> R_SUB);
+    *gx = (int32_t)(uint32_t)((x + 0x8000) >> 16);
+    *gy = (int32_t)(uint32_t)((y + 0x8000) >> 16);
+    *c = (uint32_t)a0 + (uint32_t)((x * g->ox + y * g->oy) >> (R_SUB + 16));
 }
 
 /* The corners of kept triangle `ref`: its mesh-local indices t (the vertex

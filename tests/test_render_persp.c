@@ -354,6 +354,69 @@ static void test_edge_on_far_camera(void **state)
     free(texels);
 }
 
+/* A sliver 0.5 pixel tall whose depth changes by more than the whole range
+ * a row (its 32-bit depth gradient wraps; found by a random stress of the
+ * renderer's API): the plane's reference value, at the centre of the pixel
+ * of its top corner, outside the sliver, once came from the wrapped gradient
+ * times a fraction of a pixel, so the depth inside was wrong, and with it w
+ * and the texel row: out of the texture. Every drawn pixel must be the
+ * texture's one colour, with and without the depth test. */
+static void test_sliver_depth_wraps(void **state)
+{
+    static const int32_t e[9] = { -8670432, 166225, 697288, -244359, 215889, -147507,
+                                  -3547520, -34109, 698203 };
+    static const uint16_t uv[6] = { 10470, 42715, 46490, 35338, 44434, 59280 };
+    static const uint16_t tris[3] = { 2, 1, 0 };
+    static const uint8_t flags[1] = { 31 };
+    uint8_t *texels = malloc(128 * 32 * 3);
+    mbc_render_camera cam;
+    mbc_texture tex;
+    mbc_render_params p;
+    mbc_render_mesh mesh;
+    tr_ctx c;
+    int i, pass, x, y;
+    long drawn = 0;
+    (void)state;
+
+    for (i = 0; i < 128 * 32; i++) {
+        texels[3 * i] = 200;
+        texels[3 * i + 1] = 100;
+        texels[3 * i + 2] = 50;
+    }
+    assert_int_equal(tr_open(&c, 238, 7, 7, MBC_PIX_RGB888, 3, 4), MBC_OK);
+    assert_int_equal(mbc_render_camera_fovy(&cam, 463252, 27523068, mbc_deg_to_angle(9314789), 238, 7),
+                     MBC_OK);  /* D 7.07, F 420, fovy 142.1 degrees */
+    assert_int_equal(mbc_render_set_camera(c.r, &cam), MBC_OK);
+    assert_int_equal(mbc_texture_init(&tex, texels, 128, 32, MBC_PIX_RGB888), MBC_OK);
+    memset(&mesh, 0, sizeof(mesh));
+    mesh.vertex_count = 3;
+    mesh.triangle_count = 1;
+    mesh.pos_q16 = e;
+    mesh.uv = uv;
+    mesh.tris = tris;
+    mesh.tri_flags = flags;
+    for (pass = 0; pass < 2; pass++) {
+        memset(&p, 0, sizeof(p));
+        p.texture = &tex;
+        p.flags = MBC_RENDER_NO_CULL | (pass ? 0u : (uint32_t)MBC_RENDER_NO_DEPTH);
+        assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
+        assert_int_equal(mbc_render_add_mesh(c.r, &mesh), MBC_OK);
+        assert_int_equal(mbc_render_frame(c.r), MBC_OK);
+        for (y = 0; y < 7; y++)
+            for (x = 0; x < 238; x++) {
+                uint32_t px = tr_px(&c, x, y);
+                if (px != 0) {
+                    assert_int_equal(px, 0xC86432u);
+                    drawn++;
+                }
+            }
+    }
+    print_message("sliver with a wrapping depth gradient: %ld pixels drawn in two passes\n", drawn);
+    assert_true(drawn >= 2);
+    tr_close(&c);
+    free(texels);
+}
+
 /* The exact reciprocal floor(2^53 / w) over its range. */
 static void test_reciprocal(void **state)
 {
@@ -374,6 +437,7 @@ int main(void)
         cmocka_unit_test(test_grazing_floor),
         cmocka_unit_test(test_random_triangles),
         cmocka_unit_test(test_edge_on_far_camera),
+        cmocka_unit_test(test_sliver_depth_wraps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
