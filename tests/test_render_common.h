@@ -232,6 +232,22 @@ static inline void tr_close(tr_ctx *c)
     memset(c, 0, sizeof(*c));
 }
 
+/* A textured mesh (no normals, intensities or shades): nv vertices at pos
+ * (Q16.16 eye space), uv per vertex, nt triangles, flags per triangle or NULL. */
+static inline mbc_render_mesh tr_textured_mesh(int nv, int nt, const int32_t *pos, const uint16_t *uv,
+                                               const uint16_t *tris, const uint8_t *flags)
+{
+    mbc_render_mesh m;
+    memset(&m, 0, sizeof(m));
+    m.vertex_count = (uint32_t)nv;
+    m.triangle_count = (uint32_t)nt;
+    m.pos_q16 = pos;
+    m.uv = uv;
+    m.tris = tris;
+    m.tri_flags = flags;
+    return m;
+}
+
 /* The camera of the shared benchmark: fovy 30 degrees, D = 4, F = 9. */
 static inline mbc_render_camera tr_camera(int w, int h, double d, double f, double fovy_deg)
 {

@@ -138,13 +138,7 @@ static double worst_excursion(const double *eye, int nv, const uint16_t *tris, i
     memset(&p, 0, sizeof(p));
     p.texture = &tex;
     p.flags = MBC_RENDER_NO_CULL;
-    memset(&mesh, 0, sizeof(mesh));
-    mesh.vertex_count = (uint32_t)nv;
-    mesh.triangle_count = (uint32_t)nt;
-    mesh.pos_q16 = e;
-    mesh.uv = uv;
-    mesh.tris = tris;
-    mesh.tri_flags = flags;
+    mesh = tr_textured_mesh(nv, nt, e, uv, tris, flags);
     assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
     assert_int_equal(mbc_render_add_mesh(c.r, &mesh), MBC_OK);
     assert_int_equal(mbc_render_frame(c.r), MBC_OK);
@@ -313,12 +307,7 @@ static void test_edge_on_far_camera(void **state)
     memset(&p, 0, sizeof(p));
     p.texture = &tex;
     p.flags = MBC_RENDER_NO_CULL;
-    memset(&mesh, 0, sizeof(mesh));
-    mesh.vertex_count = 3;
-    mesh.triangle_count = 1;
-    mesh.pos_q16 = e;
-    mesh.uv = uv;
-    mesh.tris = tris;
+    mesh = tr_textured_mesh(3, 1, e, uv, tris, NULL);
     for (i = 0; i < n; i++) {
         double za, zb, dx, cy;
         seed = seed * 1664525u + 1013904223u;
@@ -388,13 +377,7 @@ static void test_sliver_depth_wraps(void **state)
                      MBC_OK);  /* D 7.07, F 420, fovy 142.1 degrees */
     assert_int_equal(mbc_render_set_camera(c.r, &cam), MBC_OK);
     assert_int_equal(mbc_texture_init(&tex, texels, 128, 32, MBC_PIX_RGB888), MBC_OK);
-    memset(&mesh, 0, sizeof(mesh));
-    mesh.vertex_count = 3;
-    mesh.triangle_count = 1;
-    mesh.pos_q16 = e;
-    mesh.uv = uv;
-    mesh.tris = tris;
-    mesh.tri_flags = flags;
+    mesh = tr_textured_mesh(3, 1, e, uv, tris, flags);
     for (pass = 0; pass < 2; pass++) {
         memset(&p, 0, sizeof(p));
         p.texture = &tex;

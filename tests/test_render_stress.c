@@ -131,13 +131,7 @@ static unsigned one_frame(const uint16_t *tex565, const uint8_t *tex888)
     p.texture = (rnd() % 5) ? &tex : NULL;
     p.flags = (rnd() & 1 ? MBC_RENDER_BILINEAR : 0u) | (rnd() & 1 ? MBC_RENDER_LIGHT : 0u) |
               (rnd() % 4 == 0 ? MBC_RENDER_NO_CULL : 0u) | (rnd() % 8 == 0 ? MBC_RENDER_NO_DEPTH : 0u);
-    memset(&m, 0, sizeof(m));
-    m.vertex_count = (uint32_t)nv;
-    m.triangle_count = (uint32_t)nt;
-    m.pos_q16 = pos;
-    m.uv = uv;
-    m.tris = tris;
-    m.tri_flags = (rnd() & 1) ? flags : NULL;
+    m = tr_textured_mesh(nv, nt, pos, uv, tris, (rnd() & 1) ? flags : NULL);
     m.intensity = (rnd() & 1) ? inten : NULL;
     m.normal_q14 = (rnd() & 1) ? nrm : NULL;
     /* only texels and the clear colour (0): RGB888 texels to RGB888, unlit, nearest */
