@@ -274,6 +274,37 @@ static void test_random_triangles(void **state)
     assert_true(worst_all < 0.01);
 }
 
+/* The two tests below sample a texture of one colour, RGB (200, 100, 50). */
+#define ONE_COLOUR 0xC86432u
+static uint8_t *one_colour_texture(int texels)
+{
+    uint8_t *t = malloc((size_t)texels * 3);
+    int i;
+    for (i = 0; i < texels; i++) {
+        t[3 * i] = 200;
+        t[3 * i + 1] = 100;
+        t[3 * i + 2] = 50;
+    }
+    return t;
+}
+
+/* Pixels drawn in the frame (not the clear colour, 0); each must be the
+ * texture's one colour. */
+static long drawn_one_colour(const tr_ctx *c)
+{
+    long drawn = 0;
+    int x, y;
+    for (y = 0; y < c->h; y++)
+        for (x = 0; x < c->w; x++) {
+            uint32_t px = tr_px(c, x, y);
+            if (px != 0) {
+                assert_int_equal(px, ONE_COLOUR);
+                drawn++;
+            }
+        }
+    return drawn;
+}
+
 /* Triangles seen edge-on, from the near plane to far behind it within a
  * few pixels, with the far plane at its limit (F = 256 D): the steepest w
  * gradients the set-up can meet. Every pixel drawn must be the texture's
@@ -284,7 +315,7 @@ static void test_edge_on_far_camera(void **state)
 {
     const int n = tu_under_valgrind() ? 300 : 3000;
     mbc_render_camera cam = tr_camera(W, H, 1.0, 256.0, 60.0);
-    uint8_t *texels = malloc((size_t)TW * TH * 3);
+    uint8_t *texels = one_colour_texture(TW * TH);
     mbc_texture tex;
     mbc_render_params p;
     mbc_render_mesh mesh;
@@ -293,14 +324,9 @@ static void test_edge_on_far_camera(void **state)
     uint32_t seed = 7;
     long drawn = 0;
     tr_ctx c;
-    int i, k, x, y;
+    int i, k;
     (void)state;
 
-    for (i = 0; i < TW * TH; i++) {
-        texels[3 * i] = 200;
-        texels[3 * i + 1] = 100;
-        texels[3 * i + 2] = 50;
-    }
     assert_int_equal(tr_open(&c, W, H, H, MBC_PIX_RGB888, 3, 4), MBC_OK);
     assert_int_equal(mbc_render_set_camera(c.r, &cam), MBC_OK);
     assert_int_equal(mbc_texture_init(&tex, texels, TW, TH, MBC_PIX_RGB888), MBC_OK);
@@ -328,14 +354,7 @@ static void test_edge_on_far_camera(void **state)
         assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
         assert_int_equal(mbc_render_add_mesh(c.r, &mesh), MBC_OK);
         assert_int_equal(mbc_render_frame(c.r), MBC_OK);
-        for (y = 0; y < H; y++)
-            for (x = 0; x < W; x++) {
-                uint32_t px = tr_px(&c, x, y);
-                if (px != 0) {
-                    assert_int_equal(px, 0xC86432u);
-                    drawn++;
-                }
-            }
+        drawn += drawn_one_colour(&c);
     }
     print_message("edge-on triangles, far plane 256 D: %d frames, %ld pixels drawn\n", n, drawn);
     assert_true(drawn > 8L * n);                 /* 12.8 a frame measured */
@@ -357,21 +376,16 @@ static void test_sliver_depth_wraps(void **state)
     static const uint16_t uv[6] = { 10470, 42715, 46490, 35338, 44434, 59280 };
     static const uint16_t tris[3] = { 2, 1, 0 };
     static const uint8_t flags[1] = { 31 };
-    uint8_t *texels = malloc(128 * 32 * 3);
+    uint8_t *texels = one_colour_texture(128 * 32);
     mbc_render_camera cam;
     mbc_texture tex;
     mbc_render_params p;
     mbc_render_mesh mesh;
     tr_ctx c;
-    int i, pass, x, y;
+    int pass;
     long drawn = 0;
     (void)state;
 
-    for (i = 0; i < 128 * 32; i++) {
-        texels[3 * i] = 200;
-        texels[3 * i + 1] = 100;
-        texels[3 * i + 2] = 50;
-    }
     assert_int_equal(tr_open(&c, 238, 7, 7, MBC_PIX_RGB888, 3, 4), MBC_OK);
     assert_int_equal(mbc_render_camera_fovy(&cam, 463252, 27523068, mbc_deg_to_angle(9314789), 238, 7),
                      MBC_OK);  /* D 7.07, F 420, fovy 142.1 degrees */
@@ -385,14 +399,7 @@ static void test_sliver_depth_wraps(void **state)
         assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
         assert_int_equal(mbc_render_add_mesh(c.r, &mesh), MBC_OK);
         assert_int_equal(mbc_render_frame(c.r), MBC_OK);
-        for (y = 0; y < 7; y++)
-            for (x = 0; x < 238; x++) {
-                uint32_t px = tr_px(&c, x, y);
-                if (px != 0) {
-                    assert_int_equal(px, 0xC86432u);
-                    drawn++;
-                }
-            }
+        drawn += drawn_one_colour(&c);
     }
     print_message("sliver with a wrapping depth gradient: %ld pixels drawn in two passes\n", drawn);
     assert_true(drawn >= 2);

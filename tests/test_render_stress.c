@@ -30,6 +30,18 @@ static double urand(void) { return (rnd() & 0xFFFFFF) / 16777216.0; }
 /* Texels that say they are texels: G = 255 - R, B = 0x5A (RGB888). */
 static int is_texel(const uint8_t *p) { return p[1] == 255 - p[0] && p[2] == 0x5A; }
 
+/* Rows of RGB888 pixels hold only texels and the clear colour (0). */
+static void only_texels(const uint8_t *pix, size_t stride, int w, unsigned rows)
+{
+    unsigned row;
+    int x;
+    for (row = 0; row < rows; row++)
+        for (x = 0; x < w; x++) {
+            const uint8_t *q = pix + row * stride + 3u * (size_t)x;
+            assert_true((q[0] | q[1] | q[2]) == 0 || is_texel(q));
+        }
+}
+
 /* The display: checks a band (when the frame's mode allows) and hands the
  * buffer back at once. */
 typedef struct display {
@@ -42,14 +54,9 @@ static void on_band(void *user, unsigned buf, const void *pixels, size_t stride,
                     unsigned lines)
 {
     display *d = (display *)user;
-    unsigned row;
-    int x;
     (void)y;
-    for (row = 0; d->check && row < lines; row++)
-        for (x = 0; x < d->w; x++) {
-            const uint8_t *q = (const uint8_t *)pixels + row * stride + 3u * (size_t)x;
-            assert_true((q[0] | q[1] | q[2]) == 0 || is_texel(q));
-        }
+    if (d->check)
+        only_texels((const uint8_t *)pixels, stride, d->w, lines);
     d->bands++;
     mbc_render_band_done(d->r, buf);
 }
@@ -151,14 +158,8 @@ static unsigned one_frame(const uint16_t *tex565, const uint8_t *tex888)
         }
         assert_int_equal(d.bands, (h + band - 1) / band);
     }
-    if (band == h && check) {
-        int y, x;
-        for (y = 0; y < h; y++)
-            for (x = 0; x < w; x++) {
-                const uint8_t *q = buf[0] + (size_t)y * stride + 3u * (size_t)x;
-                assert_true((q[0] | q[1] | q[2]) == 0 || is_texel(q));
-            }
-    }
+    if (band == h && check)
+        only_texels(buf[0], stride, w, (unsigned)h);
     mbc_render_get_stats(r, &st);
     assert_true(st.kept <= (unsigned)nt + MBC_RENDER_CLIP_POOL);
     free(buf[0]);
