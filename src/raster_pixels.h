@@ -1,5 +1,5 @@
-/* Texels, pixel loops and span knots shared by the rasteriser's fast rows
- * (raster_span.c, built for speed) and its rare paths (raster_general.c,
+/* Texels and pixel formats shared by the rasteriser's textured rows
+ * (raster_span.c, built for speed) and its untextured ones (raster_flat.c,
  * built for size): raster_span.c describes the perspective method. */
 #ifndef MBC_RASTER_PIXELS_H
 #define MBC_RASTER_PIXELS_H
@@ -15,9 +15,6 @@ R_ALWAYS_INLINE uint32_t r_clamp255(int32_t x) { return (uint32_t)(x < 0 ? 0 : x
 
 #define P565 MBC_PIX_RGB565
 #define P888 MBC_PIX_RGB888
-#define VMARGIN 32 /* Q20 LSB: knots of v stay this far inside the texture */
-
-typedef char r_seg_check_[(R_SEG >= 1 && R_SEG <= 16) ? 1 : -1];
 
 /* Specialised row fillers, one per mode; the build switches that drop
  * modes (EN_*) are in render_internal.h. */
@@ -114,169 +111,7 @@ R_ALWAYS_INLINE void put888(uint8_t *p, int of, uint32_t c)
     }
 }
 
-/* ---- Pixel loop -------------------------------------------------------------- */
-
-/* n pixels; tf/of/bil/lit/depth/mask are constants in the instantiations
- * below. The texture's description comes in arguments: read once a row
- * loop, since the pixel stores could alias the renderer's fields. persp = 0:
- * ddu = ddv = 0 (no second differences to step). */
-R_ALWAYS_INLINE void pixels(const uint8_t *tex, unsigned lw, uint32_t wm, int32_t hmax,
-                            uint16_t *zb, uint8_t *p, int32_t n, uint32_t z, int32_t dz,
-                            uint32_t u, int32_t du, int32_t ddu, int32_t v, int32_t dv,
-                            int32_t ddv, int32_t l, int32_t dl, int tf, int of, int bil, int lit,
-                            int depth, int mask)
-{
-    const int bpp = of == P565 ? 2 : 3;
-    const uint32_t hm = (uint32_t)hmax;
-    int32_t i;
-
-    for (i = 0; i < n; i++) {
-        uint32_t zz = z >> 15;
-        if (!depth || zz < zb[i]) {
-            if (depth)
-                zb[i] = (uint16_t)zz;
-            if (!bil && !lit && tf == of) {
-                /* mask: the general path keeps degenerate input inside the
-                 * texture; the fast path's bounds already do */
-                size_t t = ((size_t)(((uint32_t)v >> R_TEXF) & (mask ? hm : ~0u)) << lw) +
-                           ((u >> R_TEXF) & wm);
-                if (of == P565) {
-                    ((uint16_t *)(void *)p)[i] = ((const uint16_t *)(const void *)tex)[t];
-                } else {
-                    p[3 * i] = tex[3 * t];
-                    p[3 * i + 1] = tex[3 * t + 1];
-                    p[3 * i + 2] = tex[3 * t + 2];
-                }
-            } else {
-                uint32_t c;
-                if (bil && !lit && of == P565) {
-                    ((uint16_t *)(void *)p)[i] = (uint16_t)bilinear(tex, tf, lw, wm, hmax, u, v, 1);
-                    goto next;
-                }
-                if (!bil && lit && tf == P565 && of == P565) {
-                    ((uint16_t *)(void *)p)[i] = modulate565(
-                        ((const uint16_t *)(const void *)tex)[((((uint32_t)v >> R_TEXF) & (mask ? hm : ~0u)) << lw) |
-                                                              ((u >> R_TEXF) & wm)], l);
-                    goto next;
-                }
-                if (bil)
-                    c = bilinear(tex, tf, lw, wm, hmax, u, v, 0);
-                else
-                    c = texel888(tex, tf, ((((uint32_t)v >> R_TEXF) & (mask ? hm : ~0u)) << lw) |
-                                              ((u >> R_TEXF) & wm));
-                if (lit)
-                    c = modulate(c, l);
-                put888(p + bpp * i, of, c);
-            }
-        }
-    next:
-        z += (uint32_t)dz;
-        u += (uint32_t)du;
-        du += ddu;
-        v += dv;
-        dv += ddv;
-        if (lit)
-            l += dl;
-    }
-}
-
-
-/* ---- Knots and segments -------------------------------------------------------- */
-
-/* The low 32 bits of p >> sh, 21 <= sh <= 31 (a texel coordinate: below
- * 2^32 for any triangle whose texture coordinates are in range): three
- * 32-bit instructions where a 64-bit shift takes six. */
-R_ALWAYS_INLINE uint32_t r_shr_lo(int64_t p, unsigned sh)
-{
-#if MBC_DIV64_USE_SOFT
-    return ((uint32_t)p >> sh) | ((uint32_t)((uint64_t)p >> 32) << (32u - sh));
-#else
-    return (uint32_t)((uint64_t)p >> sh);
-#endif
-}
-
-/* The fast path's knot in factors of type r_kf: 32 bits on 32-bit cores
- * (32x32->64 multiplies), 64 elsewhere (where they cost nothing more); the
- * same values on both, because on that path (vsafe, n - 1 <= mlim) every
- * factor fits 32 bits: U, V < 2^30 inside the triangle, u < 2^31 texels
- * Q20, |w_x|, |U_x|, |V_x| < 2^31 and texel derivatives below 2^30 (the
- * set-up sends triangles beyond that to the general path), |a| <= 2^28
- * (mlim >= 1). */
-#if MBC_DIV64_USE_SOFT
-typedef int32_t r_kf;
-#define R_KF_U(u) ((r_kf)(int32_t)(u))
-R_ALWAYS_INLINE r_kf r_shr_kf(int64_t p, unsigned sh) { return (r_kf)r_shr_lo(p, sh); }
-#else
-typedef int64_t r_kf;
-#define R_KF_U(u) ((r_kf)(u))
-R_ALWAYS_INLINE r_kf r_shr_kf(int64_t p, unsigned sh) { return p >> sh; }
-#endif
-
-typedef struct knot {
-    uint32_t rcp;     /* floor(2^53 / w) */
-    uint32_t u;       /* texel Q20 (s repeat: mod 2^32 = mod the width) */
-    int32_t v;        /* texel Q20, clamped inside the texture */
-    int64_t u64;      /* u before the wrap, for the derivative */
-} knot;
-
-/* Exact u, v at a pixel from the depth (clamped) and the U, V planes there (e16). */
-R_ALWAYS_INLINE void knot_at(const r_tctx *t, uint32_t z, int64_t ue, int64_t ve, knot *k)
-{
-    const int32_t vmax = ((t->hmax + 1) << R_TEXF) - 1 - VMARGIN;
-    uint32_t w;
-    int64_t vq;
-
-    w = R_W_ONE - (uint32_t)(((uint64_t)z * t->zc) >> 33);
-    k->rcp = r_rcp_q23(w);
-    k->u64 = r_wmul(ue >> 16, k->rcp) >> t->shu;
-    k->u = (uint32_t)k->u64;
-    vq = r_wmul(ve >> 16, k->rcp) >> t->shv;
-    k->v = (int32_t)(vq < VMARGIN ? VMARGIN : vq > vmax ? vmax : vq);
-}
-
-/* Bound of the Taylor error over k = m pixels, |s| m (a m)^2 (texels Q20),
- * against 2^-8 texel: s Q20 per pixel, a Q32 with |a m| <= 1/16. */
-R_ALWAYS_INLINE int taylor_ok(int64_t su, int64_t sv, int64_t a, int32_t m)
-{
-    int64_t s = su < 0 ? -su : su, t = sv < 0 ? -sv : sv, e = ((a < 0 ? -a : a) * m) >> 16;
-    if (t > s)
-        s = t;
-    return ((s * m) >> 8) * ((e * e) >> 16) <= ((int64_t)1 << 20); /* Q28 */
-}
-
-/* Taylor steps of a segment of m + 1 pixels from knot k: u += du, du += ddu.
- * Returns 0 (nothing set) when the segment is too long for the error bound
- * or v would leave the texture at its end. */
-R_ALWAYS_INLINE int segment(const r_tctx *t, const knot *k, int32_t m,
-                            int32_t *du, int32_t *ddu, int32_t *dv, int32_t *ddv)
-{
-    const int32_t vmax = ((t->hmax + 1) << R_TEXF) - 1 - VMARGIN;
-    int64_t a = ((int64_t)t->wx * k->rcp) >> 23;  /* w_x / w, Q32 per pixel */
-    int64_t su, sv, sau, sav, vend;
-
-    if ((a < 0 ? -a : a) * m > ((int64_t)1 << 28))
-        return 0; /* |a k| > 1/16 */
-    su = (r_wmul(t->ux_q28, k->rcp) >> t->shu) - (r_wmul(k->u64, a) >> 32);
-    sv = (r_wmul(t->vx_q28, k->rcp) >> t->shv) - (r_wmul(k->v, a) >> 32);
-    if (!taylor_ok(su, sv, a, m))
-        return 0;
-    sau = r_wmul(su, a) >> 32;
-    sav = r_wmul(sv, a) >> 32;
-    vend = r_wadd(k->v, r_wmul(sv - sav * m, m));
-    if (vend < VMARGIN || vend > vmax)
-        return 0;
-    *du = (int32_t)(su - sau);
-    *ddu = (int32_t)(-2 * sau);
-    *dv = (int32_t)(sv - sav);
-    *ddv = (int32_t)(-2 * sav);
-    return 1;
-}
-
-/* ---- raster_general.c ------------------------------------------------------------- */
-/* The general span: segments of at most R_SEG + 1 pixels, halved until the
- * Taylor bound holds, down to single exact pixels; the modes at run time. */
-void r_span_general(const mbc_render *r, const r_tctx *t, uint16_t *zb, uint8_t *p, int32_t n,
-                    uint32_t z, int64_t ue, int64_t ve, int32_t l);
+/* ---- raster_flat.c ---------------------------------------------------------------- */
 /* Untextured rows (RGB565, RGB888; without depth test: test modes). */
 void r_flat5(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, int32_t rb);
 void r_flat8(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, int32_t rb);

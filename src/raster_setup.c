@@ -233,19 +233,16 @@ R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t
 }
 
 /* The plane in 32 bits (depth, light): gradients rounded to the attribute's
- * own fraction, the reference value from the e16 gradients; gx64, unless
- * NULL, gets the e16 x gradient. A sliver's gradient may exceed 32 bits: it
+ * own fraction, the reference value from the e16 gradients. A sliver's gradient may exceed 32 bits: it
  * is kept modulo 2^32, as the plane is evaluated (r_z_at: exact there), but
  * the reference value's offsets are fractions of a pixel, so a wrapped
  * gradient cannot give it (it once did: tests/test_render_persp.c,
  * test_sliver_depth_wraps). */
 R_ALWAYS_INLINE void plane32(r_geo *g, int32_t a0, int32_t a1, int32_t a2, uint32_t *c,
-                             int32_t *gx, int32_t *gy, int64_t *gx64)
+                             int32_t *gx, int32_t *gy)
 {
     int64_t x, y;
     gradients(g, a0, a1, a2, &x, &y);
-    if (gx64)
-        *gx64 = x;
     *gx = (int32_t)(uint32_t)((x + 0x8000) >> 16);
     *gy = (int32_t)(uint32_t)((y + 0x8000) >> 16);
     *c = (uint32_t)a0 + (uint32_t)((x * g->ox + y * g->oy) >> (R_SUB + 16));
@@ -296,11 +293,14 @@ R_ALWAYS_INLINE void tctx_constants(const mbc_render *r, r_tctx *c)
     c->wm = r->tex.width - 1u;
     c->hmax = (int32_t)r->tex.height - 1;
     c->lw = r->tex.log2_width;
-    c->shu = (uint8_t)(31 - r->tex.log2_width);
-    c->shv = (uint8_t)(31 - r->tex.log2_height);
+    c->lh = r->tex.log2_height;
+    c->shu = (uint8_t)(21 - r->tex.log2_width);
+    c->shv = (uint8_t)(21 - r->tex.log2_height);
+    c->bsh[0] = (uint8_t)(33 - r->tex.log2_width);
+    c->bsh[1] = (uint8_t)(33 - r->tex.log2_height);
     c->zc = r->zc;
-    c->ux_q28 = c->ux >> 16;
-    c->vx_q28 = c->vx >> 16;
+    c->dux_q30 = (uint32_t)(c->ux >> 14);
+    c->dvx_q30 = (uint32_t)(c->vx >> 14);
 }
 
 int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3])
@@ -333,7 +333,6 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
     r_geo g;
     r_edge el, es;
     int keep, mid_left, lower, setup = 0;
-    int64_t pzx; /* the depth's x gradient, e16 (for w_x) */
     int32_t y0, y1, y2, ty;
 
     if (in && in->ref == ref) {
@@ -415,7 +414,7 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
     plane32(&g, (int32_t)(((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31),
           (int32_t)(((int64_t)(R_W_ONE - s1->w_q30) * r->zk) >> 31),
           (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.z_q15, &c.dz_q15,
-          &c.zy_q15, &pzx);
+          &c.zy_q15);
     if (r->textured) {
         tri_uv(r, ref, mesh, t, tu, tv);
         plane(&g, (int32_t)(((int64_t)tu[k0] * s0->w_q30) >> 18),
@@ -425,96 +424,11 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
               (int32_t)(((int64_t)tv[k1] * s1->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
         tctx_constants(r, &c);
-        {
-            /* w = 2^30 - z zc / 2^33, so dw/dx = -zx zc / 2^49 (Q30); in Q32: */
-            int64_t wx = -(((pzx >> 14) * (int64_t)(r->zc >> 8)) >> 25);
-            c.wx = (int32_t)(wx > INT32_MAX ? INT32_MAX : wx < -INT32_MAX ? -INT32_MAX : wx);
-        }
-        /* longest segment with |a k| <= 1/16 for a = w_x / w anywhere in the
-         * triangle (w is smallest at a corner) */
-        {
-            uint32_t wmin = s0->w_q30 < s1->w_q30 ? s0->w_q30 : s1->w_q30;
-            uint32_t rcpmax;
-            int64_t amax, smax;
-            int32_t vlo = tv[0], vhi = tv[0], uhi;
-            int32_t lo, hi, margin; /* v texels Q20: below 2^30 */
-            if (s2->w_q30 < wmin) wmin = s2->w_q30;
-            rcpmax = r_rcp_q23(wmin);
-            amax = ((int64_t)(c.wx < 0 ? -c.wx : c.wx) * rcpmax) >> 23;
-            /* (2^28 / amax < 16 here: one 32-bit division while amax fits 32 bits) */
-            c.mlim = amax <= ((int64_t)1 << 24) ? R_SEG
-                     : amax < ((int64_t)1 << 32) ? (int32_t)((1u << 28) / (uint32_t)amax)
-                                                  : (int32_t)mbc_sdiv64((int64_t)1 << 28, amax);
-            if (c.mlim > R_SEG) c.mlim = R_SEG;
-            /* v over the triangle lies between its corner values; the steps stay
-             * within (range / 128 + 2^-8 texel) of it */
-            if (tv[1] < vlo) vlo = tv[1];
-            if (tv[1] > vhi) vhi = tv[1];
-            if (tv[2] < vlo) vlo = tv[2];
-            if (tv[2] > vhi) vhi = tv[2];
-            lo = vlo << (r->tex.log2_height + R_TEXF - 16);
-            hi = vhi << (r->tex.log2_height + R_TEXF - 16);
-            margin = ((hi - lo) >> 7) + (1 << 12);
-            c.vsafe = !g.sat && lo >= margin && hi + margin < ((int32_t)r->tex.height << R_TEXF);
-            /* does the Taylor bound |s| m (a m)^2 <= 2^-8 texel hold for every
-             * span of up to mlim + 1 pixels? |du/dx| <= (|U_x| + u |W_x|) / W.
-             * The span knots compute in 32-bit factors: gradients and texel
-             * derivatives that do not fit take the general path. With mlim 0
-             * (amax > 2^28) every span of two pixels or more is general and a
-             * single pixel's knot takes no derivative: nothing to bound. */
-            uhi = tu[0] > tu[1] ? tu[0] : tu[1];
-            if (tu[2] > uhi) uhi = tu[2];
-            if (c.mlim == 0) {
-                smax = (int64_t)1 << 35;
-            } else if ((((uint64_t)c.ux_q28 + ((uint64_t)1 << 31)) |
-                        ((uint64_t)c.vx_q28 + ((uint64_t)1 << 31))) >> 32) {
-                c.vsafe = 0; /* |U_x| or |V_x| >= 2^31 */
-                smax = (int64_t)1 << 35;
-            } else {
-                /* |U_x|, |V_x| <= 2^31, rcpmax < 2^32, texels Q20 below 2^31 and
-                 * amax <= 2^28: every product fits 63 bits */
-                int64_t sv = (((c.vx_q28 < 0 ? -c.vx_q28 : c.vx_q28) * rcpmax) >> (31 - r->tex.log2_height)) +
-                             (((int64_t)hi * amax) >> 32);
-                smax = ((((c.ux_q28 < 0 ? -c.ux_q28 : c.ux_q28) * rcpmax) >> (31 - r->tex.log2_width)) +
-                        ((((int64_t)uhi << (r->tex.log2_width + R_TEXF - 16)) * amax) >> 32));
-                if (sv > smax)
-                    smax = sv;
-                if ((uint64_t)smax >> 30)
-                    c.vsafe = 0; /* smax >= 2^30 */
-            }
-            /* no span is longer than the triangle is wide (a span of n pixels
-             * has n - 1 <= (x_max - x_min) / 256) */
-            {
-                int32_t xlo = s0->x_q8, xhi = s0->x_q8, mt;
-                if (s1->x_q8 < xlo) xlo = s1->x_q8;
-                if (s1->x_q8 > xhi) xhi = s1->x_q8;
-                if (s2->x_q8 < xlo) xlo = s2->x_q8;
-                if (s2->x_q8 > xhi) xhi = s2->x_q8;
-                mt = (xhi - xlo) >> R_SUB;
-                if (mt > c.mlim) mt = c.mlim;
-                if (g.sat || smax >= ((int64_t)1 << 35))
-                    mt = 0;
-                /* the longest segment for which it holds everywhere, from there
-                 * down (a few steps at most: the bound grows as m^3). With
-                 * mt >= 1, amax mt <= 2^28 (mlim) and smax < 2^35: 32-bit
-                 * factors, smax rounded up */
-                {
-                    const uint32_t a32 = (uint32_t)amax, s32 = (uint32_t)(smax >> 4) + 1u;
-                    for (; mt > 0; mt--) {
-                        uint32_t e = (a32 * (uint32_t)mt) >> 16; /* |a m|, Q16, <= 2^12 */
-                        uint32_t sm = (uint32_t)(((uint64_t)s32 * (uint32_t)mt) >> 4);
-                        if ((uint64_t)sm * ((e * e) >> 16) <= ((uint64_t)1 << 20))
-                            break;
-                    }
-                }
-                c.mfast = mt;
-            }
-        }
     }
     if (r->lit) {
         uint32_t l0;
         plane32(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
-                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16, NULL);
+                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16);
         c.l_q16 = (int32_t)l0;
     } else {
         c.l_q16 = 255 << 16;

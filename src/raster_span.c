@@ -1,144 +1,94 @@
-/* Rows, spans and pixel loops (docs/rendering.md).
+/* Textured rows, spans and pixels (docs/rendering.md), one specialised copy
+ * per mode.
  *
- * Perspective. Along a span U = u w and V = v w (w = D / z_E) are linear in
- * x, so u = U / w is exact wherever one reciprocal is spent. A span is cut
- * into segments; at the first pixel of each ("knot") one reciprocal 1/w
- * gives u, v exactly and their exact x-derivatives s = du/dx, and with
- * a = w_x / w the exact u along the segment is
- *   u(k) = u0 + s k / (1 + a k).
- * The loop steps its Taylor parabola u0 + s k - s a k^2 by forward
- * differences (two adds per coordinate and pixel, no division). The error is
- * s k (a k)^2 / (1 + a k). A segment ends after at most R_SEG pixels, before
- * |a k| exceeds 1/16, and before |s| k (a k)^2 exceeds 2^-8 texel (checked
- * once per triangle when it holds for all its spans, else per span), so
- * every texel coordinate is within 2^-8 texel of the exact perspective
- * value plus the forward differences' rounding (< 2^-12 texel).
- * tests/test_render_persp.c measures it against a double-precision
- * reference (worst 0.0027 texel).
- *
- * Depth z (Q15 of z16) is linear in screen space: one add per pixel, tested
- * before the texel is fetched (early reject). v: on the fast path the
- * triangle's corner range keeps it inside the texture (v lies between the
- * corner values, the approximation within a margin of them); the general
- * path clamps knots, checks each segment's last pixel (the parabola is
- * monotonic there) and masks rows. s repeats by masking. */
+ * Perspective, per pixel. Along a span U = u w and V = v w (w = D / z_E)
+ * are linear in x, and so is the depth, from which w follows (w = 1 -
+ * z zc). A span evaluates the planes at its first pixel and steps U, V (Q30
+ * of the texture size times w, signed: a rounding below 0 stays below 0)
+ * and the depth by their gradients; a pixel that passes the depth test
+ * (early reject, before any texel is read) takes one exact reciprocal of
+ * its w and gets u = U / w, v = V / w from the high words of two 32x32
+ * products: Q21 of the texture size, within 2^-20 of the exact quotient of
+ * the stepped planes (tests/test_render_persp.c
+ * measures it against a double-precision reference). s repeats by masking,
+ * t is clamped per pixel, so no texture coordinate, however degenerate the
+ * triangle, addresses outside the texture. */
 #include "raster_pixels.h"
-/* The fast path's pixels: u and v stepped together in one 64-bit word
- * (u in the high half, v in the low), which is exact because v stays
- * inside [0, 2^32) at every pixel of the fast path (the triangle's bounds
- * keep it inside the texture): adding d = du 2^32 + dv (d += dd alike) gives
- * the same halves as stepping u (mod 2^32) and v apart. Fewer live
- * registers than pixels(); the same values. */
-R_ALWAYS_INLINE void pixels_fast(const uint8_t *tex, unsigned lw, uint32_t wm, int32_t hmax,
-                                 uint16_t *zb, uint8_t *p, int32_t n, uint32_t z, int32_t dz,
-                                 uint64_t uv, uint64_t duv, uint64_t dduv, int32_t l,
-                                 int32_t dl, int tf, int of, int bil, int lit)
-{
-    const int bpp = of == P565 ? 2 : 3;
-    const size_t tw = (size_t)1 << lw;
-    uint16_t *const end = zb + n;
 
-    (void)hmax;
-    for (; zb != end; zb++, p += bpp) {
-        uint32_t zz = z >> 15;
-        if (zz < *zb) {
-            const uint32_t u = (uint32_t)(uv >> 32);
-            const int32_t v = (int32_t)(uint32_t)uv;
-            *zb = (uint16_t)zz;
-            if (!bil && !lit && tf == of) {
-                size_t t = (size_t)((uint32_t)v >> R_TEXF) * tw + ((u >> R_TEXF) & wm);
-                if (of == P565) {
-                    *(uint16_t *)(void *)p = ((const uint16_t *)(const void *)tex)[t];
+/* A span [x0, x0 + n) of row `row`. */
+R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_t *p, int32_t x0,
+                              int32_t n, int tf, int of, int bil, int lit, int depth)
+{
+    const int32_t dx = x0 - t->c0, dy = row - t->r0;
+    const int bpp = of == P565 ? 2 : 3;
+    const uint8_t *tex = t->tex;
+    const unsigned lw = t->lw, shu = t->shu, shv = t->shv;
+    const uint32_t wm = t->wm, hm = (uint32_t)t->hmax, duw = t->dux_q30, dvw = t->dvx_q30;
+    const uint64_t zc = t->zc;
+    const int32_t dz = t->dz_q15, dl = t->dl_q16;
+    /* the first pixel's depth clamped (a pixel a rounding below the near
+     * plane is drawn at 0); U, V at Q30 (U < 2 and V < 1 inside the
+     * triangle; stepped modulo 2^32, only a sliver's wrap) */
+    uint32_t z = r_z_clamp(r_z_at(t, dx, dy));
+    uint32_t uw = (uint32_t)(r_plane(t->u, t->ux, t->uy, dx, dy) >> 14);
+    uint32_t vw = (uint32_t)(r_plane(t->v, t->vx, t->vy, dx, dy) >> 14);
+    int32_t l = lit ? r_l_at(t, dx, dy) : 0, i;
+
+    for (i = 0; i < n; i++) {
+        const uint32_t zz = z >> 15;
+        if (!depth || zz < zb[i]) {
+            /* a pixel that passed the test has z < 65535 2^15: w in range */
+            const uint32_t zw = depth ? z : r_z_clamp(z);
+            const uint32_t rcp = r_rcp_q23(R_W_ONE - (uint32_t)(((uint64_t)zw * zc) >> 33));
+            /* Q30 x Q23 = Q53 of the size (rcp <= 2^31); its high word Q21 */
+            const int64_t pu = (int64_t)(int32_t)uw * (int64_t)rcp;
+            const int64_t pv = (int64_t)(int32_t)vw * (int64_t)rcp;
+            const uint32_t u = (uint32_t)(pu >> 32);
+            const int32_t v = (int32_t)(pv >> 32);
+            if (depth)
+                zb[i] = (uint16_t)zz;
+            if (bil) {
+                /* texels Q20 (R_TEXF); u modulo 2^32, i.e. modulo the width */
+                const uint32_t u20 = (uint32_t)(pu >> t->bsh[0]);
+                const int32_t v20 = (int32_t)(pv >> t->bsh[1]);
+                if (of == P565 && !lit) {
+                    ((uint16_t *)(void *)p)[i] = (uint16_t)bilinear(tex, tf, lw, wm, (int32_t)hm, u20, v20, 1);
                 } else {
-                    p[0] = tex[3 * t];
-                    p[1] = tex[3 * t + 1];
-                    p[2] = tex[3 * t + 2];
+                    uint32_t c = bilinear(tex, tf, lw, wm, (int32_t)hm, u20, v20, 0);
+                    if (lit)
+                        c = modulate(c, l);
+                    put888(p + bpp * i, of, c);
                 }
             } else {
-                uint32_t c;
-                if (bil && !lit && of == P565) {
-                    *(uint16_t *)(void *)p = (uint16_t)bilinear(tex, tf, lw, wm, hmax, u, v, 1);
-                    goto next;
+                uint32_t j = (uint32_t)(v >> shv);
+                size_t k;
+                if (j > hm)
+                    j = v < 0 ? 0u : hm;
+                k = ((size_t)j << lw) + ((u >> shu) & wm);
+                if (!lit && tf == of) {
+                    if (of == P565) {
+                        ((uint16_t *)(void *)p)[i] = ((const uint16_t *)(const void *)tex)[k];
+                    } else {
+                        p[3 * i] = tex[3 * k];
+                        p[3 * i + 1] = tex[3 * k + 1];
+                        p[3 * i + 2] = tex[3 * k + 2];
+                    }
+                } else if (lit && tf == P565 && of == P565) {
+                    ((uint16_t *)(void *)p)[i] = modulate565(((const uint16_t *)(const void *)tex)[k], l);
+                } else {
+                    uint32_t c = texel888(tex, tf, (uint32_t)k);
+                    if (lit)
+                        c = modulate(c, l);
+                    put888(p + bpp * i, of, c);
                 }
-                if (!bil && lit && tf == P565 && of == P565) {
-                    *(uint16_t *)(void *)p = modulate565(
-                        ((const uint16_t *)(const void *)tex)[(((uint32_t)v >> R_TEXF) << lw) | ((u >> R_TEXF) & wm)], l);
-                    goto next;
-                }
-                if (bil)
-                    c = bilinear(tex, tf, lw, wm, hmax, u, v, 0);
-                else
-                    c = texel888(tex, tf, (((uint32_t)v >> R_TEXF) << lw) | ((u >> R_TEXF) & wm));
-                if (lit)
-                    c = modulate(c, l);
-                put888(p, of, c);
             }
         }
-    next:
         z += (uint32_t)dz;
-        uv += duv;
-        duv += dduv;
+        uw += duw;
+        vw += dvw;
         if (lit)
             l += dl;
     }
-}
-
-/* A span [x0, x0 + n) of row `row`: one segment when the triangle's bounds
- * allow it (the usual case), else the general path. */
-R_ALWAYS_INLINE void tex_span(const mbc_render *r, const r_tctx *t, int32_t row, uint16_t *zb,
-                              uint8_t *p, int32_t x0, int32_t n, int tf, int of, int bil,
-                              int lit, int depth)
-{
-    const int64_t dx = x0 - t->c0, dy = row - t->r0;
-    const uint32_t zs = r_z_at(t, (int32_t)dx, (int32_t)dy);
-    int64_t ue = r_plane(t->u, t->ux, t->uy, dx, dy);
-    int64_t ve = r_plane(t->v, t->vx, t->vy, dx, dy);
-    int32_t l = lit ? r_l_at(t, (int32_t)dx, (int32_t)dy) : 0;
-    int32_t du = 0, ddu = 0, dv = 0, ddv = 0;
-    uint32_t z, w, rcp, u0;
-    int32_t v0;
-
-    if (n - 1 > t->mlim || !t->vsafe) {
-        r_span_general(r, t, zb, p, n, zs, ue, ve, l);
-        return;
-    }
-    /* the knot: exact u, v and their x-derivatives at the first pixel */
-    z = r_z_clamp(zs);
-    w = R_W_ONE - (uint32_t)(((uint64_t)z * t->zc) >> 33);
-    rcp = r_rcp_q23(w);
-    {
-        /* knot factors of type r_kf: 32 bits on 32-bit cores */
-        const uint32_t uq = r_shr_lo((int64_t)(r_kf)(ue >> 16) * rcp, t->shu);
-        const uint32_t vq = r_shr_lo((int64_t)(r_kf)(ve >> 16) * rcp, t->shv);
-        u0 = uq;
-        v0 = (int32_t)vq;
-        if (n > 1) {
-            const r_kf a = (r_kf)(((int64_t)(r_kf)t->wx * rcp) >> 23); /* w_x / w, Q32 */
-            const r_kf su = r_shr_kf((int64_t)(r_kf)t->ux_q28 * rcp, t->shu) -
-                            (r_kf)(((int64_t)R_KF_U(uq) * a) >> 32);
-            const r_kf sv = r_shr_kf((int64_t)(r_kf)t->vx_q28 * rcp, t->shv) -
-                            (r_kf)(((int64_t)R_KF_U(vq) * a) >> 32);
-            const r_kf sau = (r_kf)(((int64_t)su * a) >> 32);
-            const r_kf sav = (r_kf)(((int64_t)sv * a) >> 32);
-            if (n - 1 > t->mfast && !taylor_ok(su, sv, a, n - 1)) {
-                r_span_general(r, t, zb, p, n, zs, ue, ve, l);
-                return;
-            }
-            du = (int32_t)(su - sau);
-            ddu = (int32_t)(-2 * sau);
-            dv = (int32_t)(sv - sav);
-            ddv = (int32_t)(-2 * sav);
-        }
-    }
-    if (depth)
-        pixels_fast(t->tex, t->lw, t->wm, t->hmax, zb, p, n, z, t->dz_q15,
-                    ((uint64_t)u0 << 32) + (uint64_t)(uint32_t)v0,
-                    ((uint64_t)(uint32_t)du << 32) + (uint64_t)(int64_t)dv,
-                    ((uint64_t)(uint32_t)ddu << 32) + (uint64_t)(int64_t)ddv, l, t->dl_q16, tf,
-                    of, bil, lit);
-    else
-        pixels(t->tex, t->lw, t->wm, t->hmax, zb, p, n, z, t->dz_q15, u0, du, ddu, v0, dv, ddv, l,
-               t->dl_q16, tf, of, bil, lit, depth, 0);
 }
 
 /* ---- Rows ------------------------------------------------------------------------ */
@@ -161,8 +111,8 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
         if (x1 > wmax)
             x1 = wmax;
         if (x0 <= x1)
-            tex_span(r, t, row, zrow + x0, prow + (size_t)x0 * bpp, x0, x1 - x0 + 1, tf, of,
-                     bil, lit, depth);
+            tex_span(t, row, zrow + x0, prow + (size_t)x0 * bpp, x0, x1 - x0 + 1, tf, of, bil,
+                     lit, depth);
         if (row == rb)
             break;
         xl += le->dx;

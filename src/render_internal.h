@@ -84,10 +84,6 @@
 #define R_TEXF 20                        /* texel fraction bits in span loops */
 #define R_W_ONE ((uint32_t)1 << 30)      /* w at the near plane */
 #define R_ZMAX_Q15 ((uint32_t)65535 << 15)
-#ifndef R_SEG
-#define R_SEG 16                         /* longest span segment from one exact
-                                            perspective knot (pixels), 1..16 */
-#endif
 
 /* Outcodes (vclip bits 0..5); bit 7 of vclip is bit 16 of u for pool vertices. */
 enum { R_OUT_NEAR = 1, R_OUT_FAR = 2, R_OUT_LEFT = 4, R_OUT_RIGHT = 8, R_OUT_TOP = 16,
@@ -195,32 +191,27 @@ typedef struct r_edge {
 /* A triangle being rasterised (raster_setup.c -> raster_span.c). Attribute
  * planes A(col, row) = A + dAx (col - c0) + dAy (row - r0) at pixel
  * centres, (c0, r0) the pixel of the top corner: U_q28 = u w and V_q28 =
- * v w with 16 extra fractional bits (_e16, 64-bit: the perspective divide
- * needs them); depth z_q15 and light l_q16 in 32 bits (values and rounded
+ * v w with 16 extra fractional bits (_e16, 64-bit: a span's first pixel
+ * takes them at Q30); depth z_q15 and light l_q16 in 32 bits (values and rounded
  * gradients; evaluated modulo 2^32, see r_z_at, r_l_at). */
 typedef struct r_tctx {
-    /* the triangle's own values (up to ux_q28: what the set-up cache keeps) */
+    /* the triangle's own values (up to dux_q30: what the set-up cache keeps) */
     int64_t u, ux, uy;
     int64_t v, vx, vy;
     int32_t c0, r0;
     uint32_t z_q15;
     int32_t dz_q15, zy_q15;             /* per pixel along a row, a column */
     int32_t l_q16, dl_q16, ly_q16;
-    int32_t wx;                         /* d(w / 2^30)/dx, Q32 per pixel, clamped to
-                                           +-INT32_MAX */
-    int32_t mlim;                       /* segments of up to mlim + 1 pixels keep
-                                           |k w_x / w| <= 1/16 anywhere in the triangle */
-    int32_t vsafe;                      /* 1: v cannot leave the texture (no checks) */
-    int32_t mfast;                      /* spans of up to mfast + 1 pixels are within the
-                                           Taylor bound everywhere (no per-span check) */
     /* derived from the above (set again for a continued triangle) */
-    int64_t ux_q28, vx_q28;             /* ux, vx without the extra bits */
+    uint32_t dux_q30, dvx_q30;          /* U, V per pixel along a row, Q30 (modulo 2^32) */
     /* the texture and camera constants the spans need, copied here: the
      * pixel stores could alias the renderer's fields (reloads per span) */
     const uint8_t *tex;
     uint32_t wm;                        /* width - 1 */
     int32_t hmax;                       /* height - 1 */
-    uint8_t lw, shu, shv;               /* log2 width, 31 - log2 width, 31 - log2 height */
+    uint8_t lw, lh;                     /* log2 width, log2 height */
+    uint8_t shu, shv;                   /* 21 - lw, 21 - lh: the texel of a Q21 coordinate */
+    uint8_t bsh[2];                     /* 33 - lw, 33 - lh: texels Q20 of a Q53 product */
     uint64_t zc;
     uint16_t *zrow;                     /* depth row of the first row */
     uint8_t *prow;                      /* pixel row of the first row */
@@ -230,7 +221,7 @@ typedef struct r_tctx {
 /* A triangle that continues into the next band, as the set-up left it at
  * the end of this one (raster_setup.c): set-ups saved for the next band in
  * the renderer's continuation cache. */
-#define R_TCTX_OWN offsetof(r_tctx, ux_q28)
+#define R_TCTX_OWN offsetof(r_tctx, dux_q30)
 typedef struct r_cont {
     int64_t c[(R_TCTX_OWN + 7) / 8];    /* the first R_TCTX_OWN bytes of its r_tctx: its
                                            planes and bounds (the frame's constants and the
