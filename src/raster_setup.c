@@ -222,30 +222,22 @@ R_SIZE_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64
     *gy = y;
 }
 
-/* The plane e16: value at the centre of the reference pixel (that of
- * corner 0) and per-pixel gradients. */
-R_ALWAYS_INLINE void plane(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *c,
-                           int64_t *gx, int64_t *gy)
-{
-    gradients(g, a0, a1, a2, gx, gy);
-    /* A0 + gx (centre - x0) + gy (centre - y0), offsets below one pixel */
-    *c = (int64_t)a0 * 65536 + ((*gx * g->ox + *gy * g->oy) >> R_SUB);
-}
-
-/* The plane in 32 bits (depth, light): gradients rounded to the attribute's
- * own fraction, the reference value from the e16 gradients. A sliver's gradient may exceed 32 bits: it
+/* The plane in 32 bits: gradients rounded to the attribute's own fraction
+ * plus `keep` bits (U, V: Q28 corners kept at Q30; depth, light: 0), the
+ * reference value from the e16 gradients. A sliver's gradient may exceed 32 bits: it
  * is kept modulo 2^32, as the plane is evaluated (r_z_at: exact there), but
  * the reference value's offsets are fractions of a pixel, so a wrapped
  * gradient cannot give it (it once did: tests/test_render_persp.c,
  * test_sliver_depth_wraps). */
 R_ALWAYS_INLINE void plane32(r_geo *g, int32_t a0, int32_t a1, int32_t a2, uint32_t *c,
-                             int32_t *gx, int32_t *gy)
+                             int32_t *gx, int32_t *gy, int keep)
 {
+    const int sh = 16 - keep;
     int64_t x, y;
     gradients(g, a0, a1, a2, &x, &y);
-    *gx = (int32_t)(uint32_t)((x + 0x8000) >> 16);
-    *gy = (int32_t)(uint32_t)((y + 0x8000) >> 16);
-    *c = (uint32_t)a0 + (uint32_t)((x * g->ox + y * g->oy) >> (R_SUB + 16));
+    *gx = (int32_t)(uint32_t)((x + ((int64_t)1 << (sh - 1))) >> sh);
+    *gy = (int32_t)(uint32_t)((y + ((int64_t)1 << (sh - 1))) >> sh);
+    *c = ((uint32_t)a0 << keep) + (uint32_t)((x * g->ox + y * g->oy) >> (R_SUB + sh));
 }
 
 /* The corners of kept triangle `ref`: its mesh-local indices t (the vertex
@@ -299,8 +291,6 @@ R_ALWAYS_INLINE void tctx_constants(const mbc_render *r, r_tctx *c)
     c->bsh[0] = (uint8_t)(33 - r->tex.log2_width);
     c->bsh[1] = (uint8_t)(33 - r->tex.log2_height);
     c->zc = r->zc;
-    c->dux_q30 = (uint32_t)(c->ux >> 14);
-    c->dvx_q30 = (uint32_t)(c->vx >> 14);
 }
 
 int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3])
@@ -414,21 +404,21 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
     plane32(&g, (int32_t)(((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31),
           (int32_t)(((int64_t)(R_W_ONE - s1->w_q30) * r->zk) >> 31),
           (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.z_q15, &c.dz_q15,
-          &c.zy_q15);
+          &c.zy_q15, 0);
     if (r->textured) {
         tri_uv(r, ref, mesh, t, tu, tv);
-        plane(&g, (int32_t)(((int64_t)tu[k0] * s0->w_q30) >> 18),
+        plane32(&g, (int32_t)(((int64_t)tu[k0] * s0->w_q30) >> 18),
               (int32_t)(((int64_t)tu[k1] * s1->w_q30) >> 18),
-              (int32_t)(((int64_t)tu[k2] * s2->w_q30) >> 18), &c.u, &c.ux, &c.uy);
-        plane(&g, (int32_t)(((int64_t)tv[k0] * s0->w_q30) >> 18),
+              (int32_t)(((int64_t)tu[k2] * s2->w_q30) >> 18), &c.u_q30, &c.ux_q30, &c.uy_q30, 2);
+        plane32(&g, (int32_t)(((int64_t)tv[k0] * s0->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k1] * s1->w_q30) >> 18),
-              (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v, &c.vx, &c.vy);
+              (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v_q30, &c.vx_q30, &c.vy_q30, 2);
         tctx_constants(r, &c);
     }
     if (r->lit) {
         uint32_t l0;
         plane32(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
-                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16);
+                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16, 0);
         c.l_q16 = (int32_t)l0;
     } else {
         c.l_q16 = 255 << 16;

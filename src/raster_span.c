@@ -23,15 +23,17 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
     const int bpp = of == P565 ? 2 : 3;
     const uint8_t *tex = t->tex;
     const unsigned lw = t->lw, shu = t->shu, shv = t->shv;
-    const uint32_t wm = t->wm, hm = (uint32_t)t->hmax, duw = t->dux_q30, dvw = t->dvx_q30;
+    const uint32_t wm = t->wm, hm = (uint32_t)t->hmax;
+    const uint32_t duw = (uint32_t)t->ux_q30,
+                   dvw = (uint32_t)t->vx_q30;
     const uint64_t zc = t->zc;
     const int32_t dz = t->dz_q15, dl = t->dl_q16;
     /* the first pixel's depth clamped (a pixel a rounding below the near
      * plane is drawn at 0); U, V at Q30 (U < 2 and V < 1 inside the
      * triangle; stepped modulo 2^32, only a sliver's wrap) */
     uint32_t z = r_z_clamp(r_z_at(t, dx, dy));
-    uint32_t uw = (uint32_t)(r_plane(t->u, t->ux, t->uy, dx, dy) >> 14);
-    uint32_t vw = (uint32_t)(r_plane(t->v, t->vx, t->vy, dx, dy) >> 14);
+    uint32_t uw = r_plane32_at(t->u_q30, t->ux_q30, t->uy_q30, dx, dy);
+    uint32_t vw = r_plane32_at(t->v_q30, t->vx_q30, t->vy_q30, dx, dy);
     int32_t l = lit ? r_l_at(t, dx, dy) : 0, i;
 
     for (i = 0; i < n; i++) {
@@ -39,10 +41,10 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
         if (!depth || zz < zb[i]) {
             /* a pixel that passed the test has z < 65535 2^15: w in range */
             const uint32_t zw = depth ? z : r_z_clamp(z);
-            const uint32_t rcp = r_rcp_q23(R_W_ONE - (uint32_t)(((uint64_t)zw * zc) >> 33));
-            /* Q30 x Q23 = Q53 of the size (rcp <= 2^31); its high word Q21 */
-            const int64_t pu = (int64_t)(int32_t)uw * (int64_t)rcp;
-            const int64_t pv = (int64_t)(int32_t)vw * (int64_t)rcp;
+            const uint32_t r = r_rcp_q23(R_W_ONE - (uint32_t)(((uint64_t)zw * zc) >> 33));
+            /* Q30 x Q23 (r <= 2^31) = Q53 of the size; its high word Q21 */
+            const int64_t pu = (int64_t)(int32_t)uw * (int64_t)r;
+            const int64_t pv = (int64_t)(int32_t)vw * (int64_t)r;
             const uint32_t u = (uint32_t)(pu >> 32);
             const int32_t v = (int32_t)(pv >> 32);
             if (depth)

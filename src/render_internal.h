@@ -190,20 +190,18 @@ typedef struct r_edge {
 
 /* A triangle being rasterised (raster_setup.c -> raster_span.c). Attribute
  * planes A(col, row) = A + dAx (col - c0) + dAy (row - r0) at pixel
- * centres, (c0, r0) the pixel of the top corner: U_q28 = u w and V_q28 =
- * v w with 16 extra fractional bits (_e16, 64-bit: a span's first pixel
- * takes them at Q30); depth z_q15 and light l_q16 in 32 bits (values and rounded
- * gradients; evaluated modulo 2^32, see r_z_at, r_l_at). */
+ * centres, (c0, r0) the pixel of the top corner: U = u w and V = v w in
+ * Q30 of the texture size, depth z_q15 and light l_q16, each a 32-bit
+ * value and rounded gradients, evaluated modulo 2^32 (exact wherever the
+ * true value is in range; see r_z_at). */
 typedef struct r_tctx {
-    /* the triangle's own values (up to dux_q30: what the set-up cache keeps) */
-    int64_t u, ux, uy;
-    int64_t v, vx, vy;
+    /* the triangle's own values (up to tex: what the set-up cache keeps) */
+    uint32_t u_q30, v_q30;              /* U = u w, V = v w: Q30 of the texture size */
+    int32_t ux_q30, uy_q30, vx_q30, vy_q30;
     int32_t c0, r0;
     uint32_t z_q15;
     int32_t dz_q15, zy_q15;             /* per pixel along a row, a column */
     int32_t l_q16, dl_q16, ly_q16;
-    /* derived from the above (set again for a continued triangle) */
-    uint32_t dux_q30, dvx_q30;          /* U, V per pixel along a row, Q30 (modulo 2^32) */
     /* the texture and camera constants the spans need, copied here: the
      * pixel stores could alias the renderer's fields (reloads per span) */
     const uint8_t *tex;
@@ -221,7 +219,7 @@ typedef struct r_tctx {
 /* A triangle that continues into the next band, as the set-up left it at
  * the end of this one (raster_setup.c): set-ups saved for the next band in
  * the renderer's continuation cache. */
-#define R_TCTX_OWN offsetof(r_tctx, dux_q30)
+#define R_TCTX_OWN offsetof(r_tctx, tex)
 typedef struct r_cont {
     int64_t c[(R_TCTX_OWN + 7) / 8];    /* the first R_TCTX_OWN bytes of its r_tctx: its
                                            planes and bounds (the frame's constants and the
@@ -248,6 +246,11 @@ static inline uint32_t r_z_at(const r_tctx *t, int32_t dx, int32_t dy)
 static inline uint32_t r_z_clamp(uint32_t z)
 {
     return z <= R_ZMAX_Q15 ? z : z >= 0xC0000000u ? 0u : R_ZMAX_Q15;
+}
+/* A 32-bit plane at pixel offsets (dx, dy), modulo 2^32. */
+static inline uint32_t r_plane32_at(uint32_t a, int32_t ax, int32_t ay, int32_t dx, int32_t dy)
+{
+    return a + (uint32_t)ax * (uint32_t)dx + (uint32_t)ay * (uint32_t)dy;
 }
 /* Light (Q16) at pixel offsets (dx, dy), modulo 2^32. */
 static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)

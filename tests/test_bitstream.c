@@ -622,8 +622,10 @@ static void check_mesh_changes(unsigned band_lines, int lent)
 static void test_mesh_changes_during_a_frame(void **state)
 {
     (void)state;
-    check_mesh_changes(8, 0);   /* 64 x 8 lines: the band memory is too small */
-    check_mesh_changes(16, 1);
+    /* 64-pixel rows: 8 lines of z-buffer and the set-up cache (1 KB + 32 entries of
+     * about 100 bytes) hold less than the head's 476 positions (5.6 KB), 32 lines more */
+    check_mesh_changes(8, 0);
+    check_mesh_changes(32, 1);
 }
 
 /* Dropped packets: every later packet still decodes, reports the gap, and
