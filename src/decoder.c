@@ -1,5 +1,7 @@
 /* The decoder: bitstream parser -> animation engine -> transformation ->
  * rendering engine, all in one caller-provided block (include/mbc/decoder.h). */
+#include <string.h>
+
 #include "mbc/decoder.h"
 #include "mbc/anim.h"
 #include "mbc/bitstream.h"
@@ -43,13 +45,20 @@ struct mbc_decoder {
 
 static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
 
-/* The deformed mesh fits the renderer's band memory (the z-buffer of a band
- * and the set-up cache): it lives there, dead from the end of each frame's
- * mesh addition until the next deformation, as the band memory is outside
- * the bands. */
-static int positions_in_band_memory(const mbc_model *m, const mbc_decoder_config *c)
+/* The renderer for a config: its band memory (the z-buffer of a band and
+ * the set-up cache) also holds the deformed mesh, dead from the end of each
+ * frame's mesh addition until the next deformation, as the band memory is
+ * outside the bands (made at least that big: band_memory_min). */
+static void render_config(const mbc_model *m, const mbc_decoder_config *c, mbc_render_config *rc)
 {
-    return mbc_render_band_memory_size(c->width, c->band_lines) >= (size_t)m->vertex_count * 12u;
+    memset(rc, 0, sizeof(*rc));
+    rc->width = c->width;
+    rc->height = c->height;
+    rc->band_lines = c->band_lines;
+    rc->max_vertices = m->vertex_count;
+    rc->max_triangles = m->triangle_count;
+    rc->format = c->format;
+    rc->band_memory_min = (uint32_t)m->vertex_count * 12u;
 }
 
 static int config_ok(const mbc_model *m, const mbc_decoder_config *c)
@@ -66,10 +75,12 @@ static int config_ok(const mbc_model *m, const mbc_decoder_config *c)
 static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[12])
 {
     size_t nv = m->vertex_count, nt = m->triangle_count;
+    mbc_render_config rc;
+    render_config(m, c, &rc);
     part[0] = align8(sizeof(mbc_decoder));
-    /* normal sums in the renderer's vertex cache, positions in its band memory if they fit */
-    part[1] = align8(mbc_anim_size_shared(m, positions_in_band_memory(m, c)));
-    part[2] = align8(mbc_render_size(c->width, c->band_lines, m->vertex_count, m->triangle_count));
+    /* normal sums in the renderer's vertex cache, positions in its band memory */
+    part[1] = align8(mbc_anim_size_shared(m, 1));
+    part[2] = align8(mbc_render_size_config(&rc));
     part[3] = align8(mbc_bs_parser_size_tex(c->tex_width, c->tex_height));
     part[4] = align8((size_t)c->tex_width * c->tex_height * 2u);
     part[5] = align8(nv * 2u * 2u);
@@ -119,14 +130,12 @@ static int reset_person(mbc_decoder *d)
     uint32_t i;
     size_t scratch;
     int err;
-    void *normal_mem, *position_mem = NULL;
-    size_t normal_bytes, position_bytes = 0;
-    const int lend = positions_in_band_memory(&d->model, &d->cfg);
+    void *normal_mem, *position_mem;
+    size_t normal_bytes, position_bytes;
     end_pending_frame(d);
     normal_mem = mbc_render_vertex_memory(d->render, &normal_bytes);
-    if (lend)
-        position_mem = mbc_render_band_memory(d->render, &position_bytes);
-    if ((err = mbc_anim_init_shared(d->anim, mbc_anim_size_shared(&d->model, lend), &d->model,
+    position_mem = mbc_render_band_memory(d->render, &position_bytes);
+    if ((err = mbc_anim_init_shared(d->anim, mbc_anim_size_shared(&d->model, 1), &d->model,
                                     d->fps, normal_mem, normal_bytes, position_mem,
                                     position_bytes)) != MBC_OK)
         return err;
@@ -278,12 +287,7 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     d->cfg = *cfg;
     d->fps = 25;
     d->anim = (mbc_anim *)(void *)at[1];
-    rc.width = cfg->width;
-    rc.height = cfg->height;
-    rc.band_lines = cfg->band_lines;
-    rc.max_vertices = m->vertex_count;
-    rc.max_triangles = m->triangle_count;
-    rc.format = cfg->format;
+    render_config(m, cfg, &rc);
     if ((err = mbc_render_init(&d->render, at[2], part[2], &rc)) != MBC_OK)
         return err;
     d->parser = (mbc_bs_parser *)(void *)at[3];

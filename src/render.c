@@ -16,20 +16,22 @@ typedef struct layout {
 } layout;
 
 static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned max_vertices,
-                       unsigned max_triangles)
+                       unsigned max_triangles, uint32_t band_memory_min)
 {
     size_t nv = (size_t)max_vertices + MBC_RENDER_CLIP_POOL, nt = max_triangles;
     size_t off = ALIGN8(sizeof(mbc_render));
 
     if (width < 1 || width > MBC_RENDER_MAX_SIZE || band_lines < 1 ||
         band_lines > MBC_RENDER_MAX_SIZE || max_vertices > 65535u - MBC_RENDER_CLIP_POOL ||
-        max_triangles > 65535u)
+        max_triangles > 65535u || band_memory_min > MBC_RENDER_BAND_MEMORY_MAX)
         return 0;
     /* the band memory first: the z-buffer and the set-up cache, adjacent */
     l->zbuf = off;
     off = ALIGN8(off + (size_t)width * band_lines * sizeof(uint16_t));
     l->cont = off;
     off = ALIGN8(off + (size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont));
+    if (off - l->zbuf < band_memory_min)
+        off = ALIGN8(l->zbuf + band_memory_min); /* room the caller keeps there between frames */
     l->vert = off;
     off = ALIGN8(off + nv * sizeof(r_vert));
     l->vlight = off;
@@ -50,7 +52,16 @@ size_t mbc_render_size(unsigned width, unsigned band_lines, unsigned max_vertice
                        unsigned max_triangles)
 {
     layout l;
-    return make_layout(&l, width, band_lines, max_vertices, max_triangles) ? l.total : 0;
+    return make_layout(&l, width, band_lines, max_vertices, max_triangles, 0) ? l.total : 0;
+}
+
+size_t mbc_render_size_config(const mbc_render_config *cfg)
+{
+    layout l;
+    return cfg && make_layout(&l, cfg->width, cfg->band_lines, cfg->max_vertices, cfg->max_triangles,
+                              cfg->band_memory_min)
+               ? l.total
+               : 0;
 }
 
 int mbc_render_camera_fovy(mbc_render_camera *cam, mbc_q16_t near_q16, mbc_q16_t far_q16,
@@ -130,7 +141,8 @@ int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_c
     *out = NULL;
     if (!mem || !cfg || cfg->height < 1 || cfg->height > MBC_RENDER_MAX_SIZE ||
         cfg->band_lines > cfg->height || cfg->format > MBC_PIX_RGB888 ||
-        !make_layout(&l, cfg->width, cfg->band_lines, cfg->max_vertices, cfg->max_triangles))
+        !make_layout(&l, cfg->width, cfg->band_lines, cfg->max_vertices, cfg->max_triangles,
+                     cfg->band_memory_min))
         return MBC_EINVAL;
     if (((uintptr_t)mem & 7u) != 0)
         return MBC_EALIGN;
@@ -146,6 +158,7 @@ int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_c
     r->max_vertices = cfg->max_vertices;
     r->max_triangles = cfg->max_triangles;
     r->zbuf = (uint16_t *)(void *)(base + l.zbuf);
+    r->band_bytes = l.vert - l.zbuf;
     r->vert = (r_vert *)(void *)(base + l.vert);
     r->vlight = base + l.vlight;
     r->vclip = base + l.vclip;
@@ -240,14 +253,14 @@ void *mbc_render_vertex_memory(mbc_render *r, size_t *bytes)
 size_t mbc_render_band_memory_size(unsigned width, unsigned band_lines)
 {
     layout l;
-    return make_layout(&l, width, band_lines, 0, 0) ? l.vert - l.zbuf : 0;
+    return make_layout(&l, width, band_lines, 0, 0, 0) ? l.vert - l.zbuf : 0;
 }
 
 void *mbc_render_band_memory(mbc_render *r, size_t *bytes)
 {
     if (!r || !bytes)
         return NULL;
-    *bytes = mbc_render_band_memory_size(r->width, r->band_lines);
+    *bytes = r->band_bytes;
     return r->zbuf;
 }
 

@@ -336,6 +336,7 @@ int main(int argc, char **argv)
 
     /* renderer */
     memset(&cfg, 0, sizeof(cfg));
+    memset(&cfg, 0, sizeof cfg);
     cfg.width = (uint16_t)b.w;
     cfg.height = (uint16_t)b.h;
     cfg.band_lines = (uint16_t)b.band;

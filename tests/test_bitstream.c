@@ -518,12 +518,13 @@ static void mf_feed(mf_dec *x, const tstream *s, int from, int to)
 }
 
 /* The animation engine deforms into the renderer's vertex cache (its
- * normal sums) and, when they fit, its band memory (its positions: lent
- * says which), so the decoder never deforms under a frame in progress: a
+ * normal sums) and its band memory (its positions; the band memory is made
+ * that big where a band's z-buffer and set-up cache are smaller), so the
+ * decoder never deforms under a frame in progress: a
  * model update completed between the bands, or an advance, ends the frame
  * (the next render is whole and right), and rendering the same state again
  * gives the same picture. */
-static void check_mesh_changes(unsigned band_lines, int lent)
+static void check_mesh_changes(unsigned band_lines)
 {
     tmodel tm;
     tstream *s = ts_new();
@@ -569,7 +570,7 @@ static void check_mesh_changes(unsigned band_lines, int lent)
         size_t bytes;
         const uint8_t *bm = mbc_render_band_memory(mbc_decoder_renderer(a.d), &bytes);
         const uint8_t *pos = (const uint8_t *)(const void *)mbc_anim_positions(mbc_decoder_anim(a.d));
-        assert_int_equal(pos >= bm && pos + 12u * tm.m.vertex_count <= bm + bytes, lent);
+        assert_true(pos >= bm && pos + 12u * tm.m.vertex_count <= bm + bytes);
     }
     mf_feed(&a, s, 0, 1);
     mf_feed(&b, s, 0, 1);
@@ -624,8 +625,10 @@ static void test_mesh_changes_during_a_frame(void **state)
     (void)state;
     /* 64-pixel rows: 8 lines of z-buffer and the set-up cache (1 KB + 32 entries of
      * about 100 bytes) hold less than the head's 476 positions (5.6 KB), 32 lines more */
-    check_mesh_changes(8, 0);
-    check_mesh_changes(32, 1);
+    assert_true(mbc_render_band_memory_size(64, 8) < 476u * 12u);
+    assert_true(mbc_render_band_memory_size(64, 32) >= 476u * 12u);
+    check_mesh_changes(8);
+    check_mesh_changes(32);
 }
 
 /* Dropped packets: every later packet still decodes, reports the gap, and

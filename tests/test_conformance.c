@@ -85,6 +85,7 @@ static int setup_model(void **state, const char *file, const char *name, long mi
     assert_int_equal(mbc_model_load(&f->m, f->blob, len, 0), MBC_OK);
     f->anim_size = mbc_anim_size(f->m.vertex_count, f->m.triangle_count);
     f->anim = malloc(f->anim_size);
+    memset(&rc, 0, sizeof rc);
     rc.width = W;
     rc.height = H;
     rc.band_lines = H;

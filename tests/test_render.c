@@ -177,6 +177,7 @@ static void test_size_and_init(void **state)
     assert_true(mbc_render_size(176, 16, 497, 600) >= size + 16);
     assert_true(mbc_render_size(176, 16, 496, 601) >= size + 12);
     memset(&cfg, 0, sizeof(cfg));
+    memset(&cfg, 0, sizeof cfg);
     cfg.width = 176;
     cfg.height = 144;
     cfg.band_lines = 16;
@@ -360,33 +361,40 @@ static void test_setup_cache(void **state)
 /* The band memory (mbc_render_band_memory: the band's z-buffer and the
  * set-up cache) holds nothing outside the bands: meshes whose positions
  * lie there are drawn as from anywhere else, frame after frame (the
- * decoder keeps the deformed mesh there). */
-static void test_band_memory(void **state)
+ * decoder keeps the deformed mesh there). band_min = 1: a band memory
+ * made as big as the positions (band_memory_min), which the default one
+ * of band_lines lines is not. */
+static void check_band_memory(int band_lines, int band_min)
 {
     scene s;
     tr_ctx ref, c;
-    size_t bytes, need, bytes_head, i;
-    uint8_t *mem;
+    size_t bytes, need, bytes_head, i, size0;
+    uint8_t *mem, *vmem;
     int32_t *head_eye, *ball_eye;
     int k;
-    (void)state;
-    assert_int_equal(mbc_render_band_memory_size(QW, 16),
-                     ((2u * QW * 16u + 7u) & ~(size_t)7u) +
-                         (((size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont) + 7u) & ~(size_t)7u));
-    assert_int_equal(mbc_render_band_memory_size(0, 16), 0);
-    assert_int_equal(mbc_render_band_memory_size(QW, 0), 0);
-    assert_null(mbc_render_band_memory(NULL, &bytes));
     scene_make(&s, -25);
-    assert_int_equal(tr_open(&ref, QW, QH, 16, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
-    scene_draw(&ref, &s, S_LIGHT);
-    assert_int_equal(tr_open(&c, QW, QH, 16, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
-    assert_null(mbc_render_band_memory(c.r, NULL));
-    mem = mbc_render_band_memory(c.r, &bytes);
-    assert_int_equal(bytes, mbc_render_band_memory_size(QW, 16));
-    assert_true(((uintptr_t)mem & 7u) == 0);
     bytes_head = (size_t)s.head.nv * 3u * sizeof(int32_t);
     need = bytes_head + (size_t)s.ball.nv * 3u * sizeof(int32_t);
-    assert_true(need <= bytes);
+    assert_int_equal(tr_open(&ref, QW, QH, 16, MBC_PIX_RGB565, 1000, 2000), MBC_OK);
+    scene_draw(&ref, &s, S_LIGHT);
+    assert_int_equal(tr_open_min(&c, QW, QH, band_lines, MBC_PIX_RGB565, 1000, 2000,
+                                 band_min ? (uint32_t)need : 0u), MBC_OK);
+    assert_null(mbc_render_band_memory(c.r, NULL));
+    mem = mbc_render_band_memory(c.r, &bytes);
+    vmem = mbc_render_vertex_memory(c.r, &i);
+    assert_true(((uintptr_t)mem & 7u) == 0);
+    assert_true(vmem >= mem + bytes);                 /* the vertex cache after it */
+    size0 = mbc_render_size(QW, (unsigned)band_lines, 1000, 2000);
+    if (band_min) {
+        assert_true(mbc_render_band_memory_size(QW, (unsigned)band_lines) < need);
+        assert_true(bytes >= need && bytes < need + 8u);
+        assert_int_equal(mbc_render_size_config(&(mbc_render_config){ QW, QH, (uint16_t)band_lines,
+                                                   1000, 2000, MBC_PIX_RGB565, (uint32_t)need }),
+                         size0 + bytes - mbc_render_band_memory_size(QW, (unsigned)band_lines));
+    } else {
+        assert_int_equal(bytes, mbc_render_band_memory_size(QW, (unsigned)band_lines));
+        assert_true(need <= bytes);
+    }
     head_eye = s.head_eye;
     ball_eye = s.ball_eye;
     for (k = 0; k < 3; k++) {
@@ -406,6 +414,36 @@ static void test_band_memory(void **state)
     tr_close(&c);
     tr_close(&ref);
     scene_free(&s);
+}
+
+static void test_band_memory(void **state)
+{
+    mbc_render_config cfg;
+    (void)state;
+    assert_int_equal(mbc_render_band_memory_size(QW, 16),
+                     ((2u * QW * 16u + 7u) & ~(size_t)7u) +
+                         (((size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont) + 7u) & ~(size_t)7u));
+    assert_int_equal(mbc_render_band_memory_size(0, 16), 0);
+    assert_int_equal(mbc_render_band_memory_size(QW, 0), 0);
+    assert_null(mbc_render_band_memory(NULL, NULL));
+    /* a minimum beyond MBC_RENDER_BAND_MEMORY_MAX (an uninitialised field, say) is refused */
+    memset(&cfg, 0, sizeof cfg);
+    cfg.width = QW;
+    cfg.height = QH;
+    cfg.band_lines = 16;
+    cfg.max_vertices = 10;
+    cfg.max_triangles = 10;
+    assert_int_equal(mbc_render_size_config(&cfg), mbc_render_size(QW, 16, 10, 10));
+    cfg.band_memory_min = MBC_RENDER_BAND_MEMORY_MAX + 1u;
+    assert_int_equal(mbc_render_size_config(&cfg), 0);
+    assert_int_equal(mbc_render_size_config(NULL), 0);
+    {
+        static uint64_t mem[1024];
+        mbc_render *r;
+        assert_int_equal(mbc_render_init(&r, mem, sizeof mem, &cfg), MBC_EINVAL);
+    }
+    check_band_memory(16, 0);
+    check_band_memory(2, 1);
 }
 
 /* A frame taller than 256 rows: the sort buckets hold several rows, so a

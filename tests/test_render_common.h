@@ -188,8 +188,10 @@ static inline void tr_band_copy(void *user, unsigned buf, const void *pixels, si
         mbc_render_band_done(c->r, buf);
 }
 
-/* A renderer for w x h, band lines (h: whole frame into c->frame), format. */
-static inline int tr_open(tr_ctx *c, int w, int h, int band, int fmt, int max_v, int max_t)
+/* A renderer for w x h, band lines (h: whole frame into c->frame), format,
+ * its band memory at least band_min bytes. */
+static inline int tr_open_min(tr_ctx *c, int w, int h, int band, int fmt, int max_v, int max_t,
+                              uint32_t band_min)
 {
     mbc_render_config cfg;
     size_t size;
@@ -207,7 +209,8 @@ static inline int tr_open(tr_ctx *c, int w, int h, int band, int fmt, int max_v,
     cfg.max_vertices = (uint16_t)max_v;
     cfg.max_triangles = (uint16_t)max_t;
     cfg.format = (uint8_t)fmt;
-    size = mbc_render_size(cfg.width, cfg.band_lines, cfg.max_vertices, cfg.max_triangles);
+    cfg.band_memory_min = band_min;
+    size = mbc_render_size_config(&cfg);
     if (!size)
         return MBC_EINVAL;
     c->mem = malloc(size);
@@ -221,6 +224,11 @@ static inline int tr_open(tr_ctx *c, int w, int h, int band, int fmt, int max_v,
     c->bands[1] = calloc((size_t)band, c->stride);
     c->acks = 1;
     return mbc_render_set_output(c->r, c->bands[0], c->bands[1], c->stride, 0, tr_band_copy, c);
+}
+
+static inline int tr_open(tr_ctx *c, int w, int h, int band, int fmt, int max_v, int max_t)
+{
+    return tr_open_min(c, w, h, band, fmt, max_v, max_t, 0);
 }
 
 static inline void tr_close(tr_ctx *c)

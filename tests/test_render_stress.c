@@ -86,6 +86,7 @@ static unsigned one_frame(const uint16_t *tex565, const uint8_t *tex888)
     void *mem;
 
     memset(&cfg, 0, sizeof(cfg));
+    memset(&cfg, 0, sizeof cfg);
     cfg.width = (uint16_t)w;
     cfg.height = (uint16_t)h;
     cfg.band_lines = (uint16_t)band;

@@ -163,18 +163,25 @@ typedef struct mbc_render_config {
     uint16_t max_triangles;      /* triangles kept per frame (front-facing, on
                                     screen, after clipping) */
     uint8_t format;              /* output pixels: enum mbc_pixel_format */
+    uint32_t band_memory_min;    /* the band memory (mbc_render_band_memory) holds at least
+                                    this many bytes, up to MBC_RENDER_BAND_MEMORY_MAX; 0:
+                                    what the bands need. Set every field (memset first). */
 } mbc_render_config;
+
+#define MBC_RENDER_BAND_MEMORY_MAX ((uint32_t)1 << 24)
 
 /* Bytes of caller memory for a renderer (0 when out of range): the state,
  * a z-buffer of one band (2 bytes a pixel), 12 + 2 bytes per vertex
  * (max_vertices + MBC_RENDER_CLIP_POOL), 5 bytes per triangle and the
  * set-up cache (MBC_RENDER_SETUP_CACHE entries). The
  * band pixel buffers are extra (mbc_render_set_output). Independent of the
- * height: bands are sorted, not binned. */
+ * height: bands are sorted, not binned. mbc_render_size() is the size for
+ * band_memory_min = 0; mbc_render_size_config() that of a whole config. */
 size_t mbc_render_size(unsigned width, unsigned band_lines, unsigned max_vertices,
                        unsigned max_triangles);
+size_t mbc_render_size_config(const mbc_render_config *cfg);
 
-/* Set up a renderer in mem (size >= mbc_render_size(...), 8-byte aligned).
+/* Set up a renderer in mem (size >= mbc_render_size_config(cfg), 8-byte aligned).
  * *out points into mem. The camera defaults to the shared benchmark's
  * (fovy 30 degrees, D = 4, F = 9). MBC_EINVAL, MBC_ESMALL, MBC_EALIGN. */
 int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_config *cfg);
@@ -239,7 +246,8 @@ int mbc_render_frame(mbc_render *r);
  * engine's normal sums: mbc_anim_init_shared). */
 void *mbc_render_vertex_memory(mbc_render *r, size_t *bytes);
 /* The band memory: the z-buffer of one band and the set-up cache, one block
- * of mbc_render_band_memory_size(width, band_lines) bytes (8-byte aligned).
+ * of mbc_render_band_memory_size(width, band_lines) bytes, or the config's
+ * band_memory_min if that is more (8-byte aligned; *bytes says which).
  * Only mbc_render_band uses it, and each frame's first band starts it
  * afresh: from a frame's last band (or mbc_render_abort) until the next
  * frame's first band, mesh additions included, it holds nothing. A caller
