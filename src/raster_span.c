@@ -15,14 +15,23 @@
  * triangle, addresses outside the texture. */
 #include "raster_pixels.h"
 
-/* A span [x0, x0 + n) of row `row`. */
+/* The codec's texture size (docs/bitstream.md, the session header's
+ * default): row fillers of their own, with constant shifts (on x86-64 a
+ * variable shift ties up one register, cl; on Thumb-2 the three texture
+ * shifts are three of the registers the pixel loop is short of). */
+#define STD_LW 8
+#define STD_LH 7
+
+/* A span [x0, x0 + n) of row `row`; std: the texture is STD_LW x STD_LH. */
 R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_t *p, int32_t x0,
-                              int32_t n, int tf, int of, int bil, int lit, int depth)
+                              int32_t n, int tf, int of, int bil, int lit, int depth, int std)
 {
     const int32_t dx = x0 - t->c0, dy = row - t->r0;
     const int bpp = of == P565 ? 2 : 3;
     const uint8_t *tex = t->tex;
-    const unsigned lw = t->lw, shu = t->shu, shv = t->shv;
+    const unsigned lw = std ? STD_LW : t->lw, shu = std ? 21 - STD_LW : t->shu;
+    const unsigned shv = std ? 21 - STD_LH : t->shv;
+    const unsigned bsu = std ? 33 - STD_LW : t->bsh[0], bsv = std ? 33 - STD_LH : t->bsh[1];
     const uint32_t wm = t->wm, hm = (uint32_t)t->hmax;
     const uint32_t duw = (uint32_t)t->ux_q30,
                    dvw = (uint32_t)t->vx_q30;
@@ -51,8 +60,8 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
                 zb[i] = (uint16_t)zz;
             if (bil) {
                 /* texels Q20 (R_TEXF); u modulo 2^32, i.e. modulo the width */
-                const uint32_t u20 = (uint32_t)(pu >> t->bsh[0]);
-                const int32_t v20 = (int32_t)(pv >> t->bsh[1]);
+                const uint32_t u20 = (uint32_t)(pu >> bsu);
+                const int32_t v20 = (int32_t)(pv >> bsv);
                 if (of == P565 && !lit) {
                     ((uint16_t *)(void *)p)[i] = (uint16_t)bilinear(tex, tf, lw, wm, (int32_t)hm, u20, v20, 1);
                 } else {
@@ -97,7 +106,7 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
 
 R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re,
                               int32_t ra, int32_t rb, int tf, int of, int bil, int lit,
-                              int depth)
+                              int depth, int std)
 {
     const int32_t wmax = (int32_t)r->width - 1;
     const unsigned bpp = of == P565 ? 2u : 3u;
@@ -114,7 +123,7 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
             x1 = wmax;
         if (x0 <= x1)
             tex_span(t, row, zrow + x0, prow + (size_t)x0 * bpp, x0, x1 - x0 + 1, tf, of, bil,
-                     lit, depth);
+                     lit, depth, std);
         if (row == rb)
             break;
         xl += le->dx;
@@ -157,131 +166,169 @@ static void count_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge 
 
 #endif
 
+/* name for any texture, name##s for the codec's */
 #define TEX_VARIANT(name, tf, of, bil, lit)                                                  \
     static void name(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, \
                      int32_t rb)                                                             \
     {                                                                                        \
-        tex_rows(r, t, le, re, ra, rb, tf, of, bil, lit, 1);                                 \
+        tex_rows(r, t, le, re, ra, rb, tf, of, bil, lit, 1, 0);                              \
+    }                                                                                        \
+    static void name##s(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re,        \
+                        int32_t ra, int32_t rb)                                              \
+    {                                                                                        \
+        tex_rows(r, t, le, re, ra, rb, tf, of, bil, lit, 1, 1);                              \
     }
 #if EN_T5 && EN_O5
 #if EN_UL
 TEX_VARIANT(t55n, P565, P565, 0, 0)
 #define T55N t55n
+#define T55NS t55ns
 #endif
 #if EN_BI && EN_UL
 TEX_VARIANT(t55b, P565, P565, 1, 0)
 #define T55B t55b
+#define T55BS t55bs
 #endif
 #if EN_LI
 TEX_VARIANT(t55nl, P565, P565, 0, 1)
 #define T55NL t55nl
+#define T55NLS t55nls
 #endif
 #if EN_BI && EN_LI
 TEX_VARIANT(t55bl, P565, P565, 1, 1)
 #define T55BL t55bl
+#define T55BLS t55bls
 #endif
 #endif
 #if EN_T5 && EN_O8
 #if EN_UL
 TEX_VARIANT(t58n, P565, P888, 0, 0)
 #define T58N t58n
+#define T58NS t58ns
 #endif
 #if EN_BI && EN_UL
 TEX_VARIANT(t58b, P565, P888, 1, 0)
 #define T58B t58b
+#define T58BS t58bs
 #endif
 #if EN_LI
 TEX_VARIANT(t58nl, P565, P888, 0, 1)
 #define T58NL t58nl
+#define T58NLS t58nls
 #endif
 #if EN_BI && EN_LI
 TEX_VARIANT(t58bl, P565, P888, 1, 1)
 #define T58BL t58bl
+#define T58BLS t58bls
 #endif
 #endif
 #if EN_T8 && EN_O5
 #if EN_UL
 TEX_VARIANT(t85n, P888, P565, 0, 0)
 #define T85N t85n
+#define T85NS t85ns
 #endif
 #if EN_BI && EN_UL
 TEX_VARIANT(t85b, P888, P565, 1, 0)
 #define T85B t85b
+#define T85BS t85bs
 #endif
 #if EN_LI
 TEX_VARIANT(t85nl, P888, P565, 0, 1)
 #define T85NL t85nl
+#define T85NLS t85nls
 #endif
 #if EN_BI && EN_LI
 TEX_VARIANT(t85bl, P888, P565, 1, 1)
 #define T85BL t85bl
+#define T85BLS t85bls
 #endif
 #endif
 #if EN_T8 && EN_O8
 #if EN_UL
 TEX_VARIANT(t88n, P888, P888, 0, 0)
 #define T88N t88n
+#define T88NS t88ns
 #endif
 #if EN_BI && EN_UL
 TEX_VARIANT(t88b, P888, P888, 1, 0)
 #define T88B t88b
+#define T88BS t88bs
 #endif
 #if EN_LI
 TEX_VARIANT(t88nl, P888, P888, 0, 1)
 #define T88NL t88nl
+#define T88NLS t88nls
 #endif
 #if EN_BI && EN_LI
 TEX_VARIANT(t88bl, P888, P888, 1, 1)
 #define T88BL t88bl
+#define T88BLS t88bls
 #endif
 #endif
 #ifndef T55N
 #define T55N NULL
+#define T55NS NULL
 #endif
 #ifndef T55B
 #define T55B NULL
+#define T55BS NULL
 #endif
 #ifndef T55NL
 #define T55NL NULL
+#define T55NLS NULL
 #endif
 #ifndef T55BL
 #define T55BL NULL
+#define T55BLS NULL
 #endif
 #ifndef T58N
 #define T58N NULL
+#define T58NS NULL
 #endif
 #ifndef T58B
 #define T58B NULL
+#define T58BS NULL
 #endif
 #ifndef T58NL
 #define T58NL NULL
+#define T58NLS NULL
 #endif
 #ifndef T58BL
 #define T58BL NULL
+#define T58BLS NULL
 #endif
 #ifndef T85N
 #define T85N NULL
+#define T85NS NULL
 #endif
 #ifndef T85B
 #define T85B NULL
+#define T85BS NULL
 #endif
 #ifndef T85NL
 #define T85NL NULL
+#define T85NLS NULL
 #endif
 #ifndef T85BL
 #define T85BL NULL
+#define T85BLS NULL
 #endif
 #ifndef T88N
 #define T88N NULL
+#define T88NS NULL
 #endif
 #ifndef T88B
 #define T88B NULL
+#define T88BS NULL
 #endif
 #ifndef T88NL
 #define T88NL NULL
+#define T88NLS NULL
 #endif
 #ifndef T88BL
 #define T88BL NULL
+#define T88BLS NULL
 #endif
 
 #if EN_TM
@@ -291,7 +338,7 @@ static void tex_nodepth(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge
                         int32_t rb)
 {
     tex_rows(r, t, le, re, ra, rb, r->tex.format, r->format,
-             (r->params.flags & MBC_RENDER_BILINEAR) != 0, r->lit, 0);
+             (r->params.flags & MBC_RENDER_BILINEAR) != 0, r->lit, 0, 0);
 }
 #endif
 #if !EN_TM
@@ -316,13 +363,15 @@ static void tex_nodepth(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge
 #define flat8nd ((r_rows_fn)0)
 #endif
 
-/* [texture format][output format][bilinear][lit] */
-static const r_rows_fn tex_rows_fn[2][2][2][2] = {
-    {{{T55N, T55NL}, {T55B, T55BL}}, {{T58N, T58NL}, {T58B, T58BL}}},
-    {{{T85N, T85NL}, {T85B, T85BL}}, {{T88N, T88NL}, {T88B, T88BL}}},
+/* [codec texture size][texture format][output format][bilinear][lit] */
+static const r_rows_fn tex_rows_fn[2][2][2][2][2] = {
+    {{{{T55N, T55NL}, {T55B, T55BL}}, {{T58N, T58NL}, {T58B, T58BL}}},
+     {{{T85N, T85NL}, {T85B, T85BL}}, {{T88N, T88NL}, {T88B, T88BL}}}},
+    {{{{T55NS, T55NLS}, {T55BS, T55BLS}}, {{T58NS, T58NLS}, {T58BS, T58BLS}}},
+     {{{T85NS, T85NLS}, {T85BS, T85BLS}}, {{T88NS, T88NLS}, {T88BS, T88BLS}}}},
 };
 
-void r_pick_rows(mbc_render *r)
+void r_pick_rows(mbc_render *r, int std_ok)
 {
     uint32_t f = r->params.flags;
 
@@ -334,6 +383,7 @@ void r_pick_rows(mbc_render *r)
     else if (f & MBC_RENDER_NO_DEPTH)
         r->rows = tex_nodepth;
     else
-        r->rows = tex_rows_fn[r->tex.format][r->format][(f & MBC_RENDER_BILINEAR) ? 1 : 0]
+        r->rows = tex_rows_fn[std_ok && r->tex.log2_width == STD_LW && r->tex.log2_height == STD_LH]
+                             [r->tex.format][r->format][(f & MBC_RENDER_BILINEAR) ? 1 : 0]
                              [r->lit ? 1 : 0];
 }

@@ -231,7 +231,7 @@ int mbc_render_begin(mbc_render *r, const mbc_render_params *p)
     r->params.texture = NULL;  /* use r->tex */
     r->textured = p->texture != NULL;
     r->lit = !r->textured || (p->flags & MBC_RENDER_LIGHT) != 0;
-    r_pick_rows(r);
+    r_pick_rows(r, 1);
     if (!r->rows)
         return MBC_EUNSUPPORTED; /* a mode compiled out (raster_span.c) */
     r->nvert = r->npool = r->ntri = 0;

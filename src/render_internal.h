@@ -346,6 +346,8 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
  * corrections applied) and v. 0 if it is skipped. For tests. */
 int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3]);
 /* raster_span.c: set r->rows for the frame's parameters. */
-void r_pick_rows(mbc_render *r);
+/* The row filler for the frame's modes (raster_span.c); std_ok = 0 (tests)
+ * keeps the one for any texture size when the codec's also applies. */
+void r_pick_rows(mbc_render *r, int std_ok);
 
 #endif

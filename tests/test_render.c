@@ -102,7 +102,9 @@ static void scene_free(scene *s)
     free(s->flags);
 }
 
-enum { S_BILINEAR = 1, S_LIGHT = 2, S_TEX888 = 4, S_UNTEXTURED = 8 };
+/* S_ANY_SIZE: the row filler for any texture size, not the one for the
+ * codec's 256 x 128 texture (raster_span.c) */
+enum { S_BILINEAR = 1, S_LIGHT = 2, S_TEX888 = 4, S_UNTEXTURED = 8, S_ANY_SIZE = 16 };
 
 /* Draw the scene into c (begin, both meshes, all bands). */
 static void scene_draw(tr_ctx *c, scene *s, unsigned mode)
@@ -132,6 +134,8 @@ static void scene_draw(tr_ctx *c, scene *s, unsigned mode)
     p.ambient = 60;
     p.diffuse = 200;
     assert_int_equal(mbc_render_begin(c->r, &p), MBC_OK);
+    if (mode & S_ANY_SIZE)
+        r_pick_rows(c->r, 0);
     memset(&m, 0, sizeof(m));
     m.vertex_count = (uint32_t)s->head.nv;
     m.triangle_count = (uint32_t)s->head.nt;
@@ -327,6 +331,31 @@ static void test_bands_equal_whole_frame(void **state)
                 tr_close(&c);
             }
             tr_close(&whole);
+        }
+    scene_free(&s);
+}
+
+/* The row fillers specialised for the codec's texture size (constant
+ * shifts) draw exactly what those for any size do, in every textured mode
+ * and both output formats. */
+static void test_codec_texture_rows(void **state)
+{
+    scene s;
+    unsigned mode;
+    int f;
+    (void)state;
+    scene_make(&s, -25);
+    for (f = 0; f < 2; f++)
+        for (mode = 0; mode < 8; mode++) {
+            tr_ctx a, b;
+            assert_int_equal(tr_open(&a, QW, QH, 16, f, 1000, 2000), MBC_OK);
+            assert_int_equal(tr_open(&b, QW, QH, 16, f, 1000, 2000), MBC_OK);
+            scene_draw(&a, &s, mode);
+            scene_draw(&b, &s, mode | S_ANY_SIZE);
+            assert_true(a.r->rows != b.r->rows);
+            assert_memory_equal(a.frame, b.frame, (size_t)QW * QH * (f == MBC_PIX_RGB565 ? 2 : 3));
+            tr_close(&a);
+            tr_close(&b);
         }
     scene_free(&s);
 }
@@ -900,6 +929,7 @@ int main(void)
         cmocka_unit_test(test_bands_equal_whole_frame),
         cmocka_unit_test(test_setup_cache),
         cmocka_unit_test(test_band_memory),
+        cmocka_unit_test(test_codec_texture_rows),
         cmocka_unit_test(test_tall_frame_bands),
         cmocka_unit_test(test_double_buffered_bands),
         cmocka_unit_test(test_golden_frames),
