@@ -54,8 +54,6 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
             /* Q30 x Q23 (r <= 2^31) = Q53 of the size; its high word Q21 */
             const int64_t pu = (int64_t)(int32_t)uw * (int64_t)r;
             const int64_t pv = (int64_t)(int32_t)vw * (int64_t)r;
-            const uint32_t u = (uint32_t)(pu >> 32);
-            const int32_t v = (int32_t)(pv >> 32);
             if (depth)
                 zb[i] = (uint16_t)zz;
             if (bil) {
@@ -71,11 +69,13 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
                     put888(p + bpp * i, of, c);
                 }
             } else {
-                uint32_t j = (uint32_t)(v >> shv);
+                /* texel row (clamped) and column: the high words (Q21) shifted */
+                const int32_t jv = (int32_t)(pv >> 32) >> shv;
+                uint32_t j = (uint32_t)jv;
                 size_t k;
                 if (j > hm)
-                    j = v < 0 ? 0u : hm;
-                k = ((size_t)j << lw) + ((u >> shu) & wm);
+                    j = jv < 0 ? 0u : hm;
+                k = ((size_t)j << lw) + (((uint32_t)((uint64_t)pu >> 32) >> shu) & wm);
                 if (!lit && tf == of) {
                     if (of == P565) {
                         ((uint16_t *)(void *)p)[i] = ((const uint16_t *)(const void *)tex)[k];
