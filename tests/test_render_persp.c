@@ -1,7 +1,6 @@
 /* Perspective-correct texture mapping (src/raster_span.c) against a
- * double-precision reference: planes seen at grazing angles (long spans cut
- * into segments, steep w gradients taking the general path), a close-up
- * wall, random triangles. The texture names its texels, so each pixel tells
+ * double-precision reference: planes seen at grazing angles (long spans,
+ * steep w gradients), a close-up wall, random triangles. The texture names its texels, so each pixel tells
  * which texel it sampled; the exact texture coordinate of the pixel centre
  * must lie in that texel up to a tolerance, and the worst excursion is
  * reported. Also the exact reciprocal. */
@@ -309,8 +308,8 @@ static long drawn_one_colour(const tr_ctx *c)
  * few pixels, with the far plane at its limit (F = 256 D): the steepest w
  * gradients the set-up can meet. Every pixel drawn must be the texture's
  * one colour (the sanitizer builds of this test also catch an overflow or
- * an out-of-texture read: the Taylor bound's products once overflowed
- * here). */
+ * an out-of-texture read: the products of the set-up's Taylor bound, gone
+ * since session 7, once overflowed here). */
 static void test_edge_on_far_camera(void **state)
 {
     const int n = tu_under_valgrind() ? 300 : 3000;
