@@ -35,7 +35,7 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
     const uint32_t wm = t->wm, hm = (uint32_t)t->hmax;
     const uint32_t duw = (uint32_t)t->ux_q30,
                    dvw = (uint32_t)t->vx_q30;
-    const uint64_t zc = t->zc;
+    const uint32_t zc = t->zc;
     const int32_t dz = t->dz_q15, dl = t->dl_q16;
     /* the first pixel's depth clamped (a pixel a rounding below the near
      * plane is drawn at 0); U, V at Q30 (U < 2 and V < 1 inside the

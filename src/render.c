@@ -124,7 +124,8 @@ static int camera_constants(mbc_render *r, const mbc_render_camera *c)
     r->gxo_q8 = (r->width / 2 + MBC_RENDER_GUARD_PX) * R_ONE;
     r->gyo_q8 = (r->height / 2 + MBC_RENDER_GUARD_PX) * R_ONE;
     r->zk = ff * 65535;
-    r->zc = UINT64_MAX / (uint64_t)r->zk; /* ~2^64 / zk: the inverse of zk */
+    /* ~2^64 / zk, the inverse of zk: below 2^32, as F <= 256 D makes zk >= 65793 * 65535 */
+    r->zc = (uint32_t)(UINT64_MAX / (uint64_t)r->zk);
     return MBC_OK;
 }
 

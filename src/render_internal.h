@@ -127,7 +127,7 @@ struct mbc_render {
     int32_t gx_q16, gy_q16;     /* guard planes |x_E| <= gx z_E, |y_E| <= gy z_E */
     int32_t gxo_q8, gyo_q8;     /* the same in pixels from the centre, Q8 */
     int64_t zk;                 /* z_q15 = ((2^30 - w) * zk) >> 31 */
-    uint64_t zc;                /* w_q30 = 2^30 - ((z_q15 * zc) >> 33) */
+    uint32_t zc;                /* w_q30 = 2^30 - ((z_q15 * zc) >> 33); < 2^32 for F <= 256 D */
     /* frame */
     mbc_render_params params;
     mbc_texture tex;
@@ -211,7 +211,7 @@ typedef struct r_tctx {
     uint8_t lw, lh;                     /* log2 width, log2 height */
     uint8_t shu, shv;                   /* 21 - lw, 21 - lh: the texel of a Q21 coordinate */
     uint8_t bsh[2];                     /* 33 - lw, 33 - lh: texels Q20 of a Q53 product */
-    uint64_t zc;
+    uint32_t zc;
     uint16_t *zrow;                     /* depth row of the first row */
     uint8_t *prow;                      /* pixel row of the first row */
     size_t stride;
