@@ -155,7 +155,6 @@ typedef struct r_geo {
     int32_t ox, oy;  /* reference pixel centre minus corner 0, Q8 (-256, 256) */
     int64_t area2;   /* > 0 (signs folded into the differences) */
     int big;         /* area2 >= 2^11: gradients from the reciprocal, no clamp */
-    int sat;         /* a gradient saturated (a triangle thinner than 1/32 pixel) */
     int32_t rcp;     /* 2^24 / area2 ~ rcp 2^-e (area_rcp) */
     int e;
 } r_geo;
@@ -216,7 +215,6 @@ R_SIZE_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64
     } else {
         x = grad(nx, g->area2);
         y = grad(ny, g->area2);
-        g->sat |= (x == GMAX) | (x == -GMAX) | (y == GMAX) | (y == -GMAX);
     }
     *gx = x;
     *gy = y;
@@ -285,7 +283,6 @@ R_ALWAYS_INLINE void tctx_constants(const mbc_render *r, r_tctx *c)
     c->wm = r->tex.width - 1u;
     c->hmax = (int32_t)r->tex.height - 1;
     c->lw = r->tex.log2_width;
-    c->lh = r->tex.log2_height;
     c->shu = (uint8_t)(21 - r->tex.log2_width);
     c->shv = (uint8_t)(21 - r->tex.log2_height);
     c->bsh[0] = (uint8_t)(33 - r->tex.log2_width);
@@ -383,7 +380,6 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
     g.dx2 = s2->x_q8 - g.x0;
     g.dy2 = s2->y_q8 - g.y0;
     g.area2 = (int64_t)g.dx1 * g.dy2 - (int64_t)g.dx2 * g.dy1;
-    g.sat = 0;
     if (g.area2 == 0)
         goto none;
     mid_left = g.area2 < 0; /* middle corner left of the long edge */

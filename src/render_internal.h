@@ -208,7 +208,7 @@ typedef struct r_tctx {
     const uint8_t *tex;
     uint32_t wm;                        /* width - 1 */
     int32_t hmax;                       /* height - 1 */
-    uint8_t lw, lh;                     /* log2 width, log2 height */
+    uint8_t lw;                         /* log2 width */
     uint8_t shu, shv;                   /* 21 - lw, 21 - lh: the texel of a Q21 coordinate */
     uint8_t bsh[2];                     /* 33 - lw, 33 - lh: texels Q20 of a Q53 product */
     uint32_t zc;
@@ -237,44 +237,29 @@ typedef struct r_cont {
 typedef void (*r_rows_fn)(const struct mbc_render *r, const r_tctx *t, r_edge *left,
                           r_edge *right, int32_t ra, int32_t rb);
 
-/* Depth at pixel offsets (dx, dy) from the reference pixel, modulo 2^32
- * (exact wherever the true value is in range), and the same clamped to
- * [0, R_ZMAX_Q15] (values a rounding below 0 wrap to the top). */
+/* A plane (value at the reference pixel, x and y gradients) at pixel
+ * offsets (dx, dy) from that pixel, modulo 2^32: exact wherever the true
+ * value is in range; the products that only a degenerate sliver's
+ * gradients could overflow wrap (garbage there, never undefined
+ * behaviour). */
+static inline uint32_t r_plane32_at(uint32_t a, int32_t ax, int32_t ay, int32_t dx, int32_t dy)
+{
+    return a + (uint32_t)ax * (uint32_t)dx + (uint32_t)ay * (uint32_t)dy;
+}
+/* Depth at (dx, dy), and the same clamped to [0, R_ZMAX_Q15] (values a
+ * rounding below 0 wrap to the top). */
 static inline uint32_t r_z_at(const r_tctx *t, int32_t dx, int32_t dy)
 {
-    return t->z_q15 + (uint32_t)t->dz_q15 * (uint32_t)dx + (uint32_t)t->zy_q15 * (uint32_t)dy;
+    return r_plane32_at(t->z_q15, t->dz_q15, t->zy_q15, dx, dy);
 }
 static inline uint32_t r_z_clamp(uint32_t z)
 {
     return z <= R_ZMAX_Q15 ? z : z >= 0xC0000000u ? 0u : R_ZMAX_Q15;
 }
-/* A 32-bit plane at pixel offsets (dx, dy), modulo 2^32. */
-static inline uint32_t r_plane32_at(uint32_t a, int32_t ax, int32_t ay, int32_t dx, int32_t dy)
-{
-    return a + (uint32_t)ax * (uint32_t)dx + (uint32_t)ay * (uint32_t)dy;
-}
-/* Light (Q16) at pixel offsets (dx, dy), modulo 2^32. */
+/* Light (Q16) at (dx, dy). */
 static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
 {
-    return (int32_t)((uint32_t)t->l_q16 + (uint32_t)t->dl_q16 * (uint32_t)dx +
-                     (uint32_t)t->ly_q16 * (uint32_t)dy);
-}
-
-/* Products that only a degenerate sliver (saturated gradients) could
- * overflow wrap instead: garbage inside such a sliver, never undefined
- * behaviour. */
-static inline int64_t r_wmul(int64_t a, int64_t b)
-{
-    return (int64_t)((uint64_t)a * (uint64_t)b);
-}
-static inline int64_t r_wadd(int64_t a, int64_t b)
-{
-    return (int64_t)((uint64_t)a + (uint64_t)b);
-}
-/* The plane A at pixel offsets (dx, dy) from the triangle's reference pixel. */
-static inline int64_t r_plane(int64_t a, int64_t ax, int64_t ay, int64_t dx, int64_t dy)
-{
-    return r_wadd(r_wadd(a, r_wmul(ax, dx)), r_wmul(ay, dy));
+    return (int32_t)r_plane32_at((uint32_t)t->l_q16, t->dl_q16, t->ly_q16, dx, dy);
 }
 
 /* ---- Exact reciprocal ------------------------------------------------------ */
