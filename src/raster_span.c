@@ -32,8 +32,8 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
     const unsigned lw = std ? STD_LW : t->lw, shu = std ? 21 - STD_LW : t->shu;
     const unsigned shv = std ? 21 - STD_LH : t->shv;
     const unsigned bsu = std ? 33 - STD_LW : t->bsh[0], bsv = std ? 33 - STD_LH : t->bsh[1];
-    const uint32_t wm = std ? (1u << STD_LW) - 1u : t->wm;
-    const uint32_t hm = std ? (1u << STD_LH) - 1u : (uint32_t)t->hmax;
+    const uint32_t wm = std && !bil ? (1u << STD_LW) - 1u : t->wm;
+    const uint32_t hm = std && !bil ? (1u << STD_LH) - 1u : (uint32_t)t->hmax;
     const uint32_t duw = (uint32_t)t->ux_q30,
                    dvw = (uint32_t)t->vx_q30;
     const uint32_t zc = t->zc;
