@@ -49,8 +49,7 @@ extern "C" {
 #ifndef MBC_RENDER_SETUP_CACHE
 #define MBC_RENDER_SETUP_CACHE 32    /* build option: triangles whose set-up a band boundary
                                         keeps for the next band (104 bytes each on 32-bit
-                                        targets; 0:
-                                        none, every band sets them up again) */
+                                        targets; 0: none, every band sets them up again) */
 #endif
 #define MBC_RENDER_GUARD_PX 2048     /* guard band beyond each screen edge (pixels) */
 
