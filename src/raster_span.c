@@ -8,17 +8,17 @@
  * and the depth by their gradients; a pixel that passes the depth test
  * (early reject, before any texel is read) takes one exact reciprocal of
  * its w and gets u = U / w, v = V / w from the high words of two 32x32
- * products: Q21 of the texture size, within 2^-20 of the exact quotient of
- * the stepped planes (tests/test_render_persp.c
- * measures it against a double-precision reference). s repeats by masking,
+ * products: Q21 of the texture size, within 2^-21 of the exact quotient of
+ * the stepped planes (tests/test_render_persp.c measures it against a
+ * double-precision reference). s repeats by masking,
  * t is clamped per pixel, so no texture coordinate, however degenerate the
  * triangle, addresses outside the texture. */
 #include "raster_pixels.h"
 
 /* The codec's texture size (docs/bitstream.md, the session header's
- * default): row fillers of their own, with constant shifts (on x86-64 a
- * variable shift ties up one register, cl; on Thumb-2 the three texture
- * shifts are three of the registers the pixel loop is short of). */
+ * default): row fillers of their own, with constant shifts and, for
+ * nearest, masks (on x86-64 a variable shift ties up one register, cl; on
+ * Thumb-2 those five values are registers the pixel loop is short of). */
 #define STD_LW 8
 #define STD_LH 7
 
@@ -34,8 +34,7 @@ R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_
     const unsigned bsu = std ? 33 - STD_LW : t->bsh[0], bsv = std ? 33 - STD_LH : t->bsh[1];
     const uint32_t wm = std && !bil ? (1u << STD_LW) - 1u : t->wm;
     const uint32_t hm = std && !bil ? (1u << STD_LH) - 1u : (uint32_t)t->hmax;
-    const uint32_t duw = (uint32_t)t->ux_q30,
-                   dvw = (uint32_t)t->vx_q30;
+    const uint32_t duw = (uint32_t)t->ux_q30, dvw = (uint32_t)t->vx_q30;
     const uint32_t zc = t->zc;
     const int32_t dz = t->dz_q15, dl = t->dl_q16;
     /* the first pixel's depth clamped (a pixel a rounding below the near
