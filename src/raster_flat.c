@@ -16,11 +16,8 @@ R_ALWAYS_INLINE void flat_rows(const mbc_render *r, const r_tctx *t, r_edge *le,
     int32_t row, i;
 
     for (row = ra;; row++) {
-        int32_t x0 = (int32_t)(le->x >> 48), x1 = (int32_t)(re->x >> 48) - 1;
-        if (x0 < 0)
-            x0 = 0;
-        if (x1 > wmax)
-            x1 = wmax;
+        int32_t x0, x1;
+        r_row_cols(le->x, re->x, wmax, &x0, &x1);
         if (x0 <= x1) {
             uint32_t z = r_z_at(t, x0 - t->c0, row - t->r0);
             int32_t l = r_l_at(t, x0 - t->c0, row - t->r0);

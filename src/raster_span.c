@@ -116,11 +116,8 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
     int32_t row;
 
     for (row = ra;; row++) {
-        int32_t x0 = (int32_t)(xl >> 48), x1 = (int32_t)(xr >> 48) - 1;
-        if (x0 < 0)
-            x0 = 0;
-        if (x1 > wmax)
-            x1 = wmax;
+        int32_t x0, x1;
+        r_row_cols(xl, xr, wmax, &x0, &x1);
         if (x0 <= x1)
             tex_span(t, row, zrow + x0, prow + (size_t)x0 * bpp, x0, x1 - x0 + 1, tf, of, bil,
                      lit, depth, std);
@@ -145,11 +142,8 @@ static void count_rows(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge 
     int32_t row, i;
 
     for (row = ra;; row++) {
-        int32_t x0 = (int32_t)(le->x >> 48), x1 = (int32_t)(re->x >> 48) - 1;
-        if (x0 < 0)
-            x0 = 0;
-        if (x1 > wmax)
-            x1 = wmax;
+        int32_t x0, x1;
+        r_row_cols(le->x, re->x, wmax, &x0, &x1);
         for (i = x0; i <= x1; i++) {
             if (r->format == P565)
                 ((uint16_t *)(void *)prow)[i]++;
