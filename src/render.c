@@ -159,7 +159,6 @@ int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_c
     r->max_vertices = cfg->max_vertices;
     r->max_triangles = cfg->max_triangles;
     r->zbuf = (uint16_t *)(void *)(base + l.zbuf);
-    r->band_bytes = l.vert - l.zbuf;
     r->vert = (r_vert *)(void *)(base + l.vert);
     r->vlight = base + l.vlight;
     r->vclip = base + l.vclip;
@@ -261,7 +260,8 @@ void *mbc_render_band_memory(mbc_render *r, size_t *bytes)
 {
     if (!r || !bytes)
         return NULL;
-    *bytes = r->band_bytes;
+    /* the band memory runs up to the vertex cache (make_layout) */
+    *bytes = (size_t)((const uint8_t *)r->vert - (const uint8_t *)r->zbuf);
     return r->zbuf;
 }
 

@@ -165,7 +165,6 @@ struct mbc_render {
                                    order that activation has consumed) */
     uint16_t hist[256];
     struct r_cont *cont;        /* MBC_RENDER_SETUP_CACHE set-ups of continuing triangles */
-    size_t band_bytes;          /* the band memory: z-buffer, cache (and band_memory_min) */
     uint32_t ncont;             /* valid for the first ncont active triangles of the band */
     /* meshes and the clip pool's triangles and texture coordinates */
     uint32_t nmesh, nref;       /* meshes added; references handed out */

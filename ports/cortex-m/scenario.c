@@ -33,8 +33,8 @@
  * small or more than FW_DECODER_SLACK too big, so the RAM figure stays the
  * decoder's. */
 #if UINTPTR_MAX > 0xFFFFFFFFu
-#define FW_DECODER_BYTES_GH 110120u
-#define FW_DECODER_BYTES_C3 89848u
+#define FW_DECODER_BYTES_GH 110112u
+#define FW_DECODER_BYTES_C3 89840u
 #elif MBC_MODEL_MAX_AUS == 32
 #define FW_DECODER_BYTES_GH 108976u
 #define FW_DECODER_BYTES_C3 88704u
