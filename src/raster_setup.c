@@ -170,7 +170,14 @@ static inline void area_rcp(r_geo *g)
     const uint64_t a = (uint64_t)g->area2;
     const int e = 64 - mbc_clz64(a);
     const uint32_t m = e > 32 ? (uint32_t)(a >> (e - 32)) : (uint32_t)(a << (32 - e));
+#if MBC_DIV64_USE_SOFT
+    /* the same integer from two 16-bit digits instead of a 64/32 division:
+     * floor((2^63 - 1) / m) / 2^8 = floor((2^63 - 1) / (2^8 m)), which is
+     * floor(2^55 / m) except where 2^8 m divides 2^63, i.e. m = 2^31 */
+    g->rcp = (int32_t)(mbc_divlu(1u << 23, 0, m) - (m == 0x80000000u));
+#else
     g->rcp = (int32_t)(mbc_udiv64_32(((uint64_t)1 << 63) - 1u, m) >> 8);
+#endif
     g->e = e - 1;
 }
 
@@ -275,21 +282,6 @@ R_ALWAYS_INLINE void tri_uv(const mbc_render *r, uint32_t ref, const r_mesh *m, 
     }
 }
 
-/* The texture and camera constants the spans read from the triangle
- * context (textured frames). */
-R_ALWAYS_INLINE void tctx_constants(const mbc_render *r, r_tctx *c)
-{
-    c->tex = (const uint8_t *)r->tex.texels;
-    c->wm = r->tex.width - 1u;
-    c->hmax = (int32_t)r->tex.height - 1;
-    c->lw = r->tex.log2_width;
-    c->shu = (uint8_t)(21 - r->tex.log2_width);
-    c->shv = (uint8_t)(21 - r->tex.log2_height);
-    c->bsh[0] = (uint8_t)(33 - r->tex.log2_width);
-    c->bsh[1] = (uint8_t)(33 - r->tex.log2_height);
-    c->zc = r->zc;
-}
-
 int r_kept_corners(const mbc_render *r, uint32_t k, int idx[3], int32_t u[3], int32_t v[3])
 {
     const r_mesh *m;
@@ -326,8 +318,6 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
         /* it continues from the band above: its planes and edges as they were
          * there, the edges one row on (the values whole-frame mode steps to) */
         memcpy(&c, in->c, R_TCTX_OWN);
-        if (r->textured)
-            tctx_constants(r, &c);
         el = in->el;
         es = in->es;
         midl = in->midl;
@@ -409,7 +399,6 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
         plane32(&g, (int32_t)(((int64_t)tv[k0] * s0->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k1] * s1->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v_q30, &c.vx_q30, &c.vy_q30, 2);
-        tctx_constants(r, &c);
     }
     if (r->lit) {
         uint32_t l0;

@@ -23,19 +23,19 @@
 #define STD_LH 7
 
 /* A span [x0, x0 + n) of row `row`; std: the texture is STD_LW x STD_LH. */
-R_ALWAYS_INLINE void tex_span(const r_tctx *t, int32_t row, uint16_t *zb, uint8_t *p, int32_t x0,
+R_ALWAYS_INLINE void tex_span(const r_tconst *tk, const r_tctx *t, int32_t row, uint16_t *zb, uint8_t *p, int32_t x0,
                               int32_t n, int tf, int of, int bil, int lit, int depth, int std)
 {
     const int32_t dx = x0 - t->c0, dy = row - t->r0;
     const int bpp = of == P565 ? 2 : 3;
-    const uint8_t *tex = t->tex;
-    const unsigned lw = std ? STD_LW : t->lw, shu = std ? 21 - STD_LW : t->shu;
-    const unsigned shv = std ? 21 - STD_LH : t->shv;
-    const unsigned bsu = std ? 33 - STD_LW : t->bsh[0], bsv = std ? 33 - STD_LH : t->bsh[1];
-    const uint32_t wm = std && !bil ? (1u << STD_LW) - 1u : t->wm;
-    const uint32_t hm = std && !bil ? (1u << STD_LH) - 1u : (uint32_t)t->hmax;
+    const uint8_t *tex = tk->tex;
+    const unsigned lw = std ? STD_LW : tk->lw, shu = std ? 21 - STD_LW : tk->shu;
+    const unsigned shv = std ? 21 - STD_LH : tk->shv;
+    const unsigned bsu = std ? 33 - STD_LW : tk->bsh[0], bsv = std ? 33 - STD_LH : tk->bsh[1];
+    const uint32_t wm = std && !bil ? (1u << STD_LW) - 1u : tk->wm;
+    const uint32_t hm = std && !bil ? (1u << STD_LH) - 1u : (uint32_t)tk->hmax;
     const uint32_t duw = (uint32_t)t->ux_q30, dvw = (uint32_t)t->vx_q30;
-    const uint32_t zc = t->zc;
+    const uint32_t zc = tk->zc;
     const int32_t dz = t->dz_q15, dl = t->dl_q16;
     /* the first pixel's depth clamped (a pixel a rounding below the near
      * plane is drawn at 0); U, V at Q30 (U < 2 and V < 1 inside the
@@ -119,7 +119,7 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
         int32_t x0, x1;
         r_row_cols(xl, xr, wmax, &x0, &x1);
         if (x0 <= x1)
-            tex_span(t, row, zrow + x0, prow + (size_t)x0 * bpp, x0, x1 - x0 + 1, tf, of, bil,
+            tex_span(&r->tk, t, row, zrow + x0, prow + (size_t)x0 * bpp, x0, x1 - x0 + 1, tf, of, bil,
                      lit, depth, std);
         if (row == rb)
             break;

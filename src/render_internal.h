@@ -111,6 +111,18 @@ typedef struct r_mesh {
 
 enum { R_IDLE = 0, R_FRAME = 1, R_BANDS = 2 };
 
+/* The texture and camera constants the textured spans read, set once a
+ * frame (mbc_render_begin). */
+typedef struct r_tconst {
+    const uint8_t *tex;
+    uint32_t wm;                        /* width - 1 */
+    int32_t hmax;                       /* height - 1 */
+    uint8_t lw;                         /* log2 width */
+    uint8_t shu, shv;                   /* 21 - lw, 21 - lh: the texel of a Q21 coordinate */
+    uint8_t bsh[2];                     /* 33 - lw, 33 - lh: texels Q20 of a Q53 product */
+    uint32_t zc;                        /* mbc_render.zc */
+} r_tconst;
+
 struct r_tctx;
 struct r_edge;
 struct r_cont;
@@ -131,6 +143,7 @@ struct mbc_render {
     /* frame */
     mbc_render_params params;
     mbc_texture tex;
+    r_tconst tk;                /* textured frames: what the spans need of tex and zc */
     uint8_t state;
     uint8_t aborted;            /* mbc_render_abort ended the frame: the next band call says DONE */
     uint8_t textured, lit, sort_shift;
@@ -195,22 +208,14 @@ typedef struct r_edge {
  * value and rounded gradients, evaluated modulo 2^32 (exact wherever the
  * true value is in range; see r_z_at). */
 typedef struct r_tctx {
-    /* the triangle's own values (up to tex: what the set-up cache keeps) */
+    /* the triangle's own values (up to zrow: what the set-up cache keeps) */
     uint32_t u_q30, v_q30;              /* U = u w, V = v w: Q30 of the texture size */
     int32_t ux_q30, uy_q30, vx_q30, vy_q30;
     int32_t c0, r0;
     uint32_t z_q15;
     int32_t dz_q15, zy_q15;             /* per pixel along a row, a column */
     int32_t l_q16, dl_q16, ly_q16;
-    /* the texture and camera constants the spans need, copied here: the
-     * pixel stores could alias the renderer's fields (reloads per span) */
-    const uint8_t *tex;
-    uint32_t wm;                        /* width - 1 */
-    int32_t hmax;                       /* height - 1 */
-    uint8_t lw;                         /* log2 width */
-    uint8_t shu, shv;                   /* 21 - lw, 21 - lh: the texel of a Q21 coordinate */
-    uint8_t bsh[2];                     /* 33 - lw, 33 - lh: texels Q20 of a Q53 product */
-    uint32_t zc;
+    /* the band's rows */
     uint16_t *zrow;                     /* depth row of the first row */
     uint8_t *prow;                      /* pixel row of the first row */
     size_t stride;
@@ -219,7 +224,7 @@ typedef struct r_tctx {
 /* A triangle that continues into the next band, as the set-up left it at
  * the end of this one (raster_setup.c): set-ups saved for the next band in
  * the renderer's continuation cache. */
-#define R_TCTX_OWN offsetof(r_tctx, tex)
+#define R_TCTX_OWN offsetof(r_tctx, zrow)
 typedef struct r_cont {
     int64_t c[(R_TCTX_OWN + 7) / 8];    /* the first R_TCTX_OWN bytes of its r_tctx: its
                                            planes and bounds (the frame's constants and the
@@ -259,6 +264,18 @@ static inline uint32_t r_z_clamp(uint32_t z)
 static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
 {
     return (int32_t)r_plane32_at((uint32_t)t->l_q16, t->dl_q16, t->ly_q16, dx, dy);
+}
+
+/* The columns [*x0, *x1] of a row between its left and right edge (r_edge.x
+ * of each at the row), clipped to the screen's 0..wmax; none if *x0 > *x1. */
+R_ALWAYS_INLINE void r_row_cols(int64_t xl, int64_t xr, int32_t wmax, int32_t *x0, int32_t *x1)
+{
+    *x0 = (int32_t)(xl >> 48);
+    *x1 = (int32_t)(xr >> 48) - 1;
+    if (*x0 < 0)
+        *x0 = 0;
+    if (*x1 > wmax)
+        *x1 = wmax;
 }
 
 /* ---- Exact reciprocal ------------------------------------------------------ */

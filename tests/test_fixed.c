@@ -879,6 +879,13 @@ static void test_div64(void **state)
         uint32_t w = ((uint32_t)1 << 22) + (uint32_t)(rng64() % (((uint64_t)1 << 30) - ((uint64_t)1 << 22) + 1));
         assert_true(r_rcp_q23(w) == (UINT64_C(1) << 53) / w);
     }
+    /* the set-up's area reciprocal (raster_setup.c: area_rcp) from two
+     * digits: floor((2^63 - 1) / m) / 2^8 for normalised m */
+    for (k = -2; k < 2000000; k++) {
+        uint32_t m = k == -2 ? 0x80000000u : k == -1 ? 0xFFFFFFFFu : (uint32_t)rng64() | 0x80000000u;
+        assert_true(mbc_divlu(1u << 23, 0, m) - (m == 0x80000000u) ==
+                    (uint32_t)((UINT64_C(0x7FFFFFFFFFFFFFFF) / m) >> 8));
+    }
 }
 
 int main(void)
