@@ -19,7 +19,7 @@ MODELS_OUT ?= $(BUILD)/models
 
 WARN     := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wundef -Wstrict-prototypes \
             -Wmissing-prototypes -Wmissing-declarations -Wdouble-promotion -Wcast-align
-OPT      ?= -O2 -g
+OPT      ?= -O3 -g
 CFLAGS_ALL = -std=c99 $(OPT) $(WARN) -Iinclude $(CFLAGS)
 # The receiver core must not use floating point: gcc refuses any float code
 # in it on x86 with -mgeneral-regs-only (clang, cross builds: see tests/nofloat).

@@ -21,7 +21,6 @@ RB_SCENE    ?= $(SHARED)/bench/scene
 RB_POSES    ?= 60
 RB_OSMESA_CFLAGS := $(shell pkg-config --cflags osmesa 2>/dev/null)
 RB_OSMESA_LIBS   := $(or $(shell pkg-config --libs osmesa 2>/dev/null),-lOSMesa)
-RB_OPT      ?= -O2
 
 .PHONY: render-bench render-bench-bin render-golden-regen test-scene
 
