@@ -29,9 +29,10 @@
 #include <string.h>
 #include "render_internal.h"
 
-/* Built for size (-Os, the firmware), the three edge set-ups and the four
- * planes' gradients share one copy each (-2.2 KB of Thumb-2 for +1.4 %
- * instructions a frame); built for speed they are inlined. */
+/* Built for size (-Os, the firmware), the three edge set-ups share one
+ * copy (-1.5 KB of Thumb-2 for +0.4 % instructions a frame on the M4);
+ * built for speed they are inlined. The four planes' gradients are inlined
+ * either way (shared, they saved 0.5 KB for +0.7 %). */
 #if defined(__OPTIMIZE_SIZE__)
 #define R_SIZE_INLINE static
 #else
@@ -204,7 +205,7 @@ R_ALWAYS_INLINE int64_t grad_rcp(const r_geo *g, int64_t n)
 
 /* Gradients of the plane through the attribute values of the sorted
  * corners, per pixel, e16. */
-R_SIZE_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *gx,
+R_ALWAYS_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *gx,
                                int64_t *gy)
 {
     /* corner values lie in [0, 2^31): differences fit 32 bits, products of
