@@ -173,6 +173,9 @@ static void compute_normals(mbc_anim *a)
     int16_t *n = anim_norm(a);
     int s = normal_shift(a);
     uint64_t half = s > 0 ? (uint64_t)1 << (s - 1) : 0;
+    /* the model's triangle table read in place where it can be (aligned,
+     * little-endian: one load an index instead of a call a triangle) */
+    const uint16_t *tris = mbc_model_triangles_in_place(&a->model);
     uint32_t i, t;
     for (i = 0; i < 3 * a->vertex_count; i++)
         acc[i] = 0;
@@ -181,7 +184,13 @@ static void compute_normals(mbc_anim *a)
         const mbc_q16_t *p0, *p1, *p2;
         int32_t e1x, e1y, e1z, e2x, e2y, e2z;
         uint32_t cx, cy, cz;
-        mbc_model_triangle(&a->model, t, v);
+        if (tris) {
+            v[0] = tris[3u * t];
+            v[1] = tris[3u * t + 1u];
+            v[2] = tris[3u * t + 2u];
+        } else {
+            mbc_model_triangle(&a->model, t, v);
+        }
         p0 = p + 3u * v[0];
         p1 = p + 3u * v[1];
         p2 = p + 3u * v[2];
