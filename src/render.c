@@ -30,6 +30,8 @@ static int make_layout(layout *l, unsigned width, unsigned band_lines, unsigned 
     off = ALIGN8(off + (size_t)width * band_lines * sizeof(uint16_t));
     l->cont = off;
     off = ALIGN8(off + (size_t)MBC_RENDER_SETUP_CACHE * sizeof(r_cont));
+    if (off - l->zbuf < R_SORT_BUCKETS * sizeof(uint16_t))
+        off = ALIGN8(l->zbuf + R_SORT_BUCKETS * sizeof(uint16_t)); /* the sort's counters */
     if (off - l->zbuf < band_memory_min)
         off = ALIGN8(l->zbuf + band_memory_min); /* room the caller keeps there between frames */
     l->vert = off;
@@ -166,8 +168,8 @@ int mbc_render_init(mbc_render **out, void *mem, size_t size, const mbc_render_c
     r->bucket = base + l.bucket;
     r->order = (uint16_t *)(void *)(base + l.order);
     r->cont = (r_cont *)(void *)(base + l.cont);  /* (no entries if MBC_RENDER_SETUP_CACHE is 0) */
-    /* bucket = first row >> sort_shift < 256 */
-    while (((unsigned)(r->height - 1) >> r->sort_shift) > 255u)
+    /* bucket = first row >> sort_shift < R_SORT_BUCKETS */
+    while (((unsigned)(r->height - 1) >> r->sort_shift) >= R_SORT_BUCKETS)
         r->sort_shift++;
     /* the shared benchmark's camera: fovy 30 degrees, D = 4, F = 9 */
     err = mbc_render_camera_fovy(&cam, MBC_Q16(4), MBC_Q16(9), MBC_ANGLE_DEG(30, 1), r->width,

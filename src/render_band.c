@@ -10,15 +10,18 @@
 #include "mbc/error.h"
 #include "render_internal.h"
 
+/* The counting sort's 256 counters live in the band memory, which nothing
+ * holds at the first band: the decoder's positions there are read by
+ * add_mesh, the z-buffer and the set-up cache are written later. */
 static void sort_triangles(mbc_render *r)
 {
-    uint16_t *h = r->hist;
+    uint16_t *h = r->zbuf;
     uint32_t i, b, sum = 0;
 
-    memset(r->hist, 0, sizeof(r->hist));
+    memset(h, 0, R_SORT_BUCKETS * sizeof(uint16_t));
     for (i = 0; i < r->ntri; i++)
         h[r->bucket[i]]++;
-    for (b = 0; b < 256; b++) {
+    for (b = 0; b < R_SORT_BUCKETS; b++) {
         uint32_t c = h[b];
         h[b] = (uint16_t)sum;
         sum += c;

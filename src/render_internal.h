@@ -111,6 +111,10 @@ typedef struct r_mesh {
 
 enum { R_IDLE = 0, R_FRAME = 1, R_BANDS = 2 };
 
+/* Buckets of the first-row sort; its counters (uint16_t) use the start of
+ * the band memory, which is therefore at least this many counters long. */
+#define R_SORT_BUCKETS 256u
+
 /* The texture and camera constants the textured spans read, set once a
  * frame (mbc_render_begin). */
 typedef struct r_tconst {
@@ -171,12 +175,12 @@ struct mbc_render {
     uint8_t *vlight;
     uint8_t *vclip;
     uint16_t *ref;              /* max_triangles kept triangles: references */
-    uint8_t *bucket;            /* their first pixel row (clamped to 0) >> sort_shift */
+    uint8_t *bucket;            /* their first pixel row (clamped to 0) >> sort_shift,
+                                   < R_SORT_BUCKETS */
     uint16_t *order;            /* kept triangles sorted by bucket */
                                 /* (the triangles overlapping the current band,
                                    order[0..nactive), live in the front of
                                    order that activation has consumed) */
-    uint16_t hist[256];
     struct r_cont *cont;        /* MBC_RENDER_SETUP_CACHE set-ups of continuing triangles */
     uint32_t ncont;             /* valid for the first ncont active triangles of the band */
     /* meshes and the clip pool's triangles and texture coordinates */
