@@ -202,7 +202,7 @@ static int do_shape(run_ctx *r)
     r->controls += s.controls;
     if (r->controls > MBC_BS_MAX_CONTROLS)
         return MBC_ELIMIT;
-    apply = r->sink && r->sink->shape_ctrl_q16 && r->sink->shape_mask;
+    apply = r->sink && r->sink->shape_ctrl_q && r->sink->shape_shift && r->sink->shape_mask;
     if (apply && (int32_t)s.gen != p->shape_gen) {
         /* a new model update replaces the old one */
         memset(r->sink->shape_mask, 0, (p->model.vertex_count + 7u) / 8u);
@@ -214,13 +214,16 @@ static int do_shape(run_ctx *r)
         TRY(bs_shape_ctrl(&p->rdio.io, &p->coder, r->lim, &vertex, d));
         for (k = 0; k < 3; k++) {
             int64_t x = (int64_t)d[k] * ((int64_t)1 << s.shift);
-            if (x >= MBC_MODEL_MAX_COORD_Q16 || x <= -MBC_MODEL_MAX_COORD_Q16)
+            if (d[k] > MBC_BS_SHAPE_Q_MAX || d[k] < -MBC_BS_SHAPE_Q_MAX ||
+                x >= MBC_MODEL_MAX_COORD_Q16 || x <= -MBC_MODEL_MAX_COORD_Q16)
                 return MBC_EVALUE;
-            d[k] = (int32_t)x;
         }
         if (apply) {   /* absolute values: a piece received twice changes nothing */
+            uint8_t *sh = &r->sink->shape_shift[vertex >> 1];
+            const unsigned at = 4u * (vertex & 1u);
             for (k = 0; k < 3; k++)
-                r->sink->shape_ctrl_q16[3u * vertex + k] = d[k];
+                r->sink->shape_ctrl_q[3u * vertex + k] = (int16_t)d[k];
+            *sh = (uint8_t)((*sh & ~(15u << at)) | ((uint32_t)s.shift << at));
             bit_set(r->sink->shape_mask, vertex);
         }
     }
@@ -322,7 +325,7 @@ static int run_payload(run_ctx *r, const bs_packet *pk)
 
 int mbc_bs_parse_packet(mbc_bs_parser *p, const uint8_t *data, size_t len, const mbc_bs_sink *sink)
 {
-    static const mbc_bs_sink no_sink = { 0, 0, 0, 0, 0, 0, 0 };
+    static const mbc_bs_sink no_sink = { 0, 0, 0, 0, 0, 0, 0, 0 };
     bs_packet pk;
     mbc_bs_packet_info *f;
     run_ctx r;

@@ -10,17 +10,22 @@ static int is_ctrl(const uint8_t *mask, uint32_t v)
     return (mask[v >> 3] >> (v & 7u)) & 1;
 }
 
-int mbc_bs_shape_build(const mbc_model *m, const mbc_q16_t *ctrl_q16, const uint8_t *mask,
-                       uint32_t iterations, mbc_q16_t *out)
+int mbc_bs_shape_build(const mbc_model *m, const int16_t *ctrl_q, const uint8_t *shift,
+                       const uint8_t *mask, uint32_t iterations, mbc_q16_t *out)
 {
     uint32_t v, k, it, n = m ? m->vertex_count : 0;
     const int32_t lim = MBC_MODEL_MAX_COORD_Q16 - 1;
-    if (!m || !m->base || !ctrl_q16 || !mask || !out)
+    if (!m || !m->base || !ctrl_q || !shift || !mask || !out)
         return MBC_EINVAL;
-    /* r: controls hold their displacement, the others start at 0 */
-    for (v = 0; v < n; v++)
+    /* r: controls hold their displacement q 2^shift (|q| < 2^15, shift <
+     * 16: below 2^31), the others start at 0 */
+    for (v = 0; v < n; v++) {
+        const unsigned sh = (shift[v >> 1] >> (4u * (v & 1u))) & 15u;
         for (k = 0; k < 3; k++)
-            out[3 * v + k] = is_ctrl(mask, v) ? mbc_clamp32(ctrl_q16[3 * v + k], -lim, lim) : 0;
+            out[3 * v + k] = is_ctrl(mask, v)
+                                 ? mbc_clamp32((int32_t)ctrl_q[3 * v + k] * (1 << sh), -lim, lim)
+                                 : 0;
+    }
     /* eq 4.1, Gauss-Seidel: vertices one by one in ascending order, each
      * using its neighbours' latest values; R_m = sum r_n w_mn / w_m with the
      * normalised weights (sum 32768), rounded half up. */

@@ -37,7 +37,8 @@ struct mbc_decoder {
     uint16_t *uv;                     /* 2 a vertex (spherical coordinates, SPEC 5) */
     uint8_t *tri_flags;               /* 1 a triangle (seam / pole corrections) */
     const uint16_t *tris;             /* 3 a triangle: the model's in place, or a copy */
-    mbc_q16_t *shape_ctrl_q16;        /* 3 a vertex: model-update control displacements */
+    int16_t *shape_ctrl_q;            /* 3 a vertex: model-update control displacements q */
+    uint8_t *shape_shift;             /* their shifts, 4 bits a vertex (mbc_bs_sink) */
     uint8_t *shape_mask;              /* 1 bit a vertex */
     mbc_q16_t *shape_out_q16;         /* the person's rest mesh while it is rebuilt: the
                                          animation engine's scratch (its positions) */
@@ -88,7 +89,7 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
     part[7] = mbc_model_triangles_in_place(m) ? 0 : align8(nt * 3u * 2u);
     part[8] = 0;                      /* (eye positions: none, the renderer transforms) */
     part[9] = 0;                      /* (normals stay in model space) */
-    part[10] = align8(nv * 3u * 4u) + align8((nv + 7u) / 8u);        /* ctrl + mask */
+    part[10] = align8(nv * 3u * 2u) + align8((nv + 1u) / 2u) + align8((nv + 7u) / 8u); /* ctrl, shift, mask */
     part[11] = 0;
 }
 
@@ -142,7 +143,9 @@ static int reset_person(mbc_decoder *d)
     d->normals_valid = 1;
     d->shape_out_q16 = (mbc_q16_t *)mbc_anim_scratch(d->anim, &scratch);
     for (i = 0; i < 3u * d->model.vertex_count; i++)
-        d->shape_ctrl_q16[i] = 0;
+        d->shape_ctrl_q[i] = 0;
+    for (i = 0; i < (d->model.vertex_count + 1u) / 2u; i++)
+        d->shape_shift[i] = 0;
     for (i = 0; i < (d->model.vertex_count + 7u) / 8u; i++)
         d->shape_mask[i] = 0;
     d->shape_generation = 0;
@@ -181,8 +184,8 @@ static void start_session(mbc_decoder *d, const mbc_bs_session *s, uint32_t tick
  * texture coordinates. */
 static void shape_rebuild(mbc_decoder *d)
 {
-    if (mbc_bs_shape_build(&d->model, d->shape_ctrl_q16, d->shape_mask, d->shape_iterations,
-                           d->shape_out_q16) == MBC_OK &&
+    if (mbc_bs_shape_build(&d->model, d->shape_ctrl_q, d->shape_shift, d->shape_mask,
+                           d->shape_iterations, d->shape_out_q16) == MBC_OK &&
         mbc_anim_set_rest(d->anim, d->shape_out_q16, d->model.vertex_count) == MBC_OK)
         (void)update_uv(d, mbc_anim_rest(d->anim));
     else
@@ -301,8 +304,9 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
             mbc_model_triangle(m, i, copy + 3u * i);
         d->tris = copy;
     }
-    d->shape_ctrl_q16 = (mbc_q16_t *)(void *)at[10];
-    d->shape_mask = at[10] + align8((size_t)m->vertex_count * 12u);
+    d->shape_ctrl_q = (int16_t *)(void *)at[10];
+    d->shape_shift = at[10] + align8((size_t)m->vertex_count * 6u);
+    d->shape_mask = d->shape_shift + align8(((size_t)m->vertex_count + 1u) / 2u);
     if ((err = mbc_bs_parser_init(d->parser, part[3], m)) != MBC_OK)
         return err;
     if ((err = mbc_render_camera_fovy(&cam, VIEW_NEAR_Q16, VIEW_FAR_Q16,
@@ -314,7 +318,8 @@ int mbc_decoder_init(mbc_decoder **out, void *mem, size_t size, const mbc_model 
     d->sink.user = d;
     d->sink.texture = 0;
     d->sink.tex_width = d->sink.tex_height = 0;
-    d->sink.shape_ctrl_q16 = d->shape_ctrl_q16;
+    d->sink.shape_ctrl_q = d->shape_ctrl_q;
+    d->sink.shape_shift = d->shape_shift;
     d->sink.shape_mask = d->shape_mask;
     d->has_texture = 0;
     d->new_session = 0;

@@ -705,15 +705,20 @@ static void test_loss(void **state)
 
 /* ---- model update ------------------------------------------------------------ */
 
-static void shape_case(const tmodel *tm, uint32_t max_packet, uint32_t stride, uint32_t iterations)
+/* A model update of controls every `stride` vertices, displacements up to
+ * +-amp Q16 quantised by 2^shift, through writer and parser: the receiver
+ * holds the coded values and builds the sender's mesh exactly. */
+static void shape_case(const tmodel *tm, uint32_t max_packet, uint32_t stride, uint32_t iterations,
+                       uint32_t shift, int32_t amp)
 {
     const mbc_model *m = &tm->m;
-    uint32_t nv = m->vertex_count, n = 0, v, k, shift = 6;
+    uint32_t nv = m->vertex_count, n = 0, v, k;
     uint16_t *vert = malloc(nv * sizeof(*vert));
     mbc_q16_t (*disp)[3] = malloc(nv * sizeof(*disp));
-    mbc_q16_t *ctrl = calloc(3u * nv, sizeof(*ctrl)), *out = calloc(3u * nv, sizeof(*out));
-    mbc_q16_t *ref = calloc(3u * nv, sizeof(*ref));
+    int16_t *ctrl = calloc(3u * nv, sizeof(*ctrl));
+    mbc_q16_t *out = calloc(3u * nv, sizeof(*out)), *ref = calloc(3u * nv, sizeof(*ref));
     uint8_t *mask = calloc((nv + 7) / 8, 1), *mask_ref = calloc((nv + 7) / 8, 1);
+    uint8_t *sh = calloc((nv + 1) / 2, 1), *sh_ref = calloc((nv + 1) / 2, 1);
     tstream *s = ts_new();
     mbc_bsw_config c;
     mbc_bsw *w;
@@ -725,15 +730,17 @@ static void shape_case(const tmodel *tm, uint32_t max_packet, uint32_t stride, u
     for (v = 0; v < nv; v += stride) {
         vert[n] = (uint16_t)v;
         for (k = 0; k < 3; k++)
-            disp[n][k] = (int32_t)(rnd() % 13107) - 6553;   /* +-0.1 unit */
-        /* what the receiver must end up with: the dequantised value */
+            disp[n][k] = (int32_t)(rnd() % (2u * (uint32_t)amp + 1u)) - amp;
+        /* what the receiver must end up with: the coded value and its shift */
         for (k = 0; k < 3; k++)
-            ctrl[3 * v + k] = (int32_t)bs_round_div(disp[n][k], 1 << shift) * (1 << shift);
+            ctrl[3 * v + k] = (int16_t)bs_round_div(disp[n][k], 1 << shift);
+        sh_ref[v >> 1] = (uint8_t)(sh_ref[v >> 1] | (shift << (4 * (v & 1))));
         mask_ref[v >> 3] = (uint8_t)(mask_ref[v >> 3] | (1u << (v & 7)));
         n++;
     }
-    assert_int_equal(mbc_bs_shape_build(m, ctrl, mask_ref, iterations, ref), MBC_OK);
+    assert_int_equal(mbc_bs_shape_build(m, ctrl, sh_ref, mask_ref, iterations, ref), MBC_OK);
     memset(ctrl, 0x55, 3u * nv * sizeof(*ctrl));
+    memset(sh, 0xAA, (nv + 1) / 2);
     mbc_bsw_default_config(&c, m);
     c.max_packet = max_packet;
     c.carousel = 0;
@@ -745,7 +752,8 @@ static void shape_case(const tmodel *tm, uint32_t max_packet, uint32_t stride, u
     memset(&sink, 0, sizeof(sink));
     sink.emit = trec_emit;
     sink.user = &r;
-    sink.shape_ctrl_q16 = ctrl;
+    sink.shape_ctrl_q = ctrl;
+    sink.shape_shift = sh;
     sink.shape_mask = mask;
     for (i = 0; i < s->n; i++) {
         assert_true(s->plen[i] <= max_packet);
@@ -759,7 +767,10 @@ static void shape_case(const tmodel *tm, uint32_t max_packet, uint32_t stride, u
         }
     assert_true(pieces >= 1);
     assert_memory_equal(mask, mask_ref, (nv + 7) / 8);
-    assert_int_equal(mbc_bs_shape_build(m, ctrl, mask, iterations, out), MBC_OK);
+    for (v = 0; v < nv; v++)   /* the controls' shifts (the others' nibbles are not written) */
+        if ((mask[v >> 3] >> (v & 7)) & 1)
+            assert_int_equal((sh[v >> 1] >> (4 * (v & 1))) & 15, shift);
+    assert_int_equal(mbc_bs_shape_build(m, ctrl, sh, mask, iterations, out), MBC_OK);
     assert_memory_equal(out, ref, 3u * nv * sizeof(*out));
     /* control vertices sit exactly at generic + their displacement */
     for (i = 0; i < (int)n; i++) {
@@ -775,6 +786,7 @@ static void shape_case(const tmodel *tm, uint32_t max_packet, uint32_t stride, u
     free(p);
     ts_free(s);
     free(vert); free(disp); free(ctrl); free(out); free(ref); free(mask); free(mask_ref);
+    free(sh); free(sh_ref);
 }
 
 /* One sweep by hand on the octahedron: a free vertex becomes the rounded
@@ -782,19 +794,24 @@ static void shape_case(const tmodel *tm, uint32_t max_packet, uint32_t stride, u
 static void test_shape_spread_by_hand(void **state)
 {
     tmodel tm;
-    mbc_q16_t ctrl[18] = { 0 }, out[18];
+    int16_t ctrl[18] = { 0 };
+    mbc_q16_t out[18];
     uint8_t mask = 0x01 | 0x20;   /* vertices 0 and 5 */
+    uint8_t sh[3] = { 0x00, 0x00, 0x20 };   /* vertex 5: q 2^2 */
     uint32_t first, count, e, k;
     int32_t g[3];
     (void)state;
     assert_int_equal(tmodel_load(&tm, "octa.mbm"), 0);
     ctrl[0] = 6000; ctrl[1] = -3000; ctrl[2] = 100;
     ctrl[15] = -777; ctrl[16] = 4096; ctrl[17] = 1;
-    assert_int_equal(mbc_bs_shape_build(&tm.m, ctrl, &mask, 0, out), MBC_OK);
+    assert_int_equal(mbc_bs_shape_build(&tm.m, ctrl, sh, &mask, 0, out), MBC_OK);
     mbc_model_vertex(&tm.m, 1, g);
     for (k = 0; k < 3; k++)
         assert_int_equal(out[3 + k], g[k]);
-    assert_int_equal(mbc_bs_shape_build(&tm.m, ctrl, &mask, 1, out), MBC_OK);
+    mbc_model_vertex(&tm.m, 5, g);     /* a control: generic + q 2^shift */
+    for (k = 0; k < 3; k++)
+        assert_int_equal(out[15 + k], g[k] + ctrl[15 + k] * 4);
+    assert_int_equal(mbc_bs_shape_build(&tm.m, ctrl, sh, &mask, 1, out), MBC_OK);
     mbc_model_neighbours(&tm.m, 1, &first, &count);
     for (k = 0; k < 3; k++) {
         int64_t acc = 0;
@@ -802,12 +819,13 @@ static void test_shape_spread_by_hand(void **state)
             uint16_t nb, wq;
             mbc_model_neighbour(&tm.m, e, &nb, &wq);
             /* vertex 1's neighbours: controls 0 and 5, free ones still 0 */
-            acc += (int64_t)(nb == 0 || nb == 5 ? ctrl[3 * nb + k] : 0) * wq;
+            acc += (int64_t)(nb == 0 ? ctrl[k] : nb == 5 ? ctrl[15 + k] * 4 : 0) * wq;
         }
         mbc_model_vertex(&tm.m, 1, g);
         assert_int_equal(out[3 + k], g[k] + (int32_t)((acc + 16384) >> 15));
     }
-    assert_int_equal(mbc_bs_shape_build(NULL, ctrl, &mask, 1, out), MBC_EINVAL);
+    assert_int_equal(mbc_bs_shape_build(NULL, ctrl, sh, &mask, 1, out), MBC_EINVAL);
+    assert_int_equal(mbc_bs_shape_build(&tm.m, ctrl, NULL, &mask, 1, out), MBC_EINVAL);
     tmodel_free(&tm);
 }
 
@@ -816,8 +834,9 @@ static void test_shape_octa(void **state)
     tmodel tm;
     (void)state;
     assert_int_equal(tmodel_load(&tm, "octa.mbm"), 0);
-    shape_case(&tm, 50, 2, 8);
-    shape_case(&tm, 50, 1, 0);
+    shape_case(&tm, 50, 2, 8, 6, 6553);                  /* +-0.1 unit */
+    shape_case(&tm, 50, 1, 0, 6, 6553);
+    shape_case(&tm, 50, 1, 2, 2, 2 * 65536 - 4);         /* +-2 units at shift 2: |q| <= 32767 */
     tmodel_free(&tm);
 }
 
@@ -829,8 +848,35 @@ static void test_shape_generic_head(void **state)
         printf("    generic_head.mbm absent: skipped\n");
         skip();
     }
-    shape_case(&tm, 50, 1, 4);      /* per-vertex deltas, many small pieces */
-    shape_case(&tm, 400, 7, 32);    /* sparse controls, spread */
+    shape_case(&tm, 50, 1, 4, 6, 6553);      /* per-vertex deltas, many small pieces */
+    shape_case(&tm, 400, 7, 32, 6, 6553);    /* sparse controls, spread */
+    tmodel_free(&tm);
+}
+
+/* The writer keeps a displacement's coded value in 16 bits: at shift 0 a
+ * displacement of 40000 (0.61 unit) is refused, at shift 1 it is sent as q =
+ * 20000 and arrives exactly. */
+static void test_shape_q_16_bits(void **state)
+{
+    tmodel tm;
+    mbc_bsw_config c;
+    mbc_bsw *w;
+    tstream *s = ts_new();
+    uint16_t vert[1] = { 1 };
+    mbc_q16_t disp[1][3] = { { 40000, -40000, 32767 } };
+    (void)state;
+    assert_int_equal(tmodel_load(&tm, "octa.mbm"), 0);
+    mbc_bsw_default_config(&c, &tm.m);
+    w = mbc_bsw_new(&c, ts_out, s);
+    assert_non_null(w);
+    assert_int_equal(mbc_bsw_set_shape(w, vert, (const mbc_q16_t(*)[3])disp, 1, 0, 0), MBC_EVALUE);
+    disp[0][0] = disp[0][1] = 32767;
+    assert_int_equal(mbc_bsw_set_shape(w, vert, (const mbc_q16_t(*)[3])disp, 1, 0, 0), MBC_OK);
+    disp[0][0] = -32768;
+    assert_int_equal(mbc_bsw_set_shape(w, vert, (const mbc_q16_t(*)[3])disp, 1, 0, 0), MBC_EVALUE);
+    mbc_bsw_free(w);
+    ts_free(s);
+    shape_case(&tm, 60, 1, 1, 1, 40000);
     tmodel_free(&tm);
 }
 
@@ -1265,6 +1311,7 @@ int main(void)
         cmocka_unit_test(test_shape_spread_by_hand),
         cmocka_unit_test(test_shape_octa),
         cmocka_unit_test(test_shape_generic_head),
+        cmocka_unit_test(test_shape_q_16_bits),
         cmocka_unit_test(test_texture),
         cmocka_unit_test(test_golden_vectors),
         cmocka_unit_test(test_sender_restart),

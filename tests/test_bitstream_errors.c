@@ -294,6 +294,20 @@ static void test_values_counts_limits(void **state)
     }
     len = tc_end(&c, 4);
     expect_reject(f, c.pkt, len, MBC_EINDEX);
+    /* a shape control displacement q beyond 16 bits (receivers keep q in an
+     * int16_t), although q 2^shift is inside the model range */
+    for (i = 0; i < 2; i++) {
+        uint32_t v = 0;
+        int32_t d[3] = { 0, i ? -(MBC_BS_SHAPE_Q_MAX + 1) : MBC_BS_SHAPE_Q_MAX + 1, 0 };
+        tc_begin(&c, &f->tm.m, 0, 20);
+        sh.controls = 1;
+        sh.shift = 0;
+        tc_type(&c, BS_SEG_SHAPE);
+        assert_int_equal(bs_seg_shape(&c.io.io, &c.coder, &c.lim, &sh), MBC_OK);
+        assert_int_equal(bs_shape_ctrl(&c.io.io, &c.coder, &c.lim, &v, d), MBC_OK);
+        len = tc_end(&c, 4);
+        expect_reject(f, c.pkt, len, MBC_EVALUE);
+    }
     /* a texture piece in a session without texture */
     tc_begin(&c, &f->tm.m, 0, 20);
     tc_type(&c, BS_SEG_TEXTURE);

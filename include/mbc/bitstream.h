@@ -41,6 +41,7 @@ extern "C" {
 #define MBC_BS_MAX_SEGMENTS 256     /* segments per packet (END not counted) */
 #define MBC_BS_MAX_SHAPE_PIECES 64  /* pieces of one model update generation */
 #define MBC_BS_MAX_CONTROLS 1024    /* shape control vertices per packet */
+#define MBC_BS_SHAPE_Q_MAX 32767    /* |q| of a control displacement q 2^shift (16 bits) */
 #define MBC_BS_TEX_MAX_W 512
 #define MBC_BS_TEX_MAX_H 256
 #define MBC_BS_TEX_LAYERS 4         /* layer 0: 1/8 resolution ... layer 3: full */
@@ -136,10 +137,14 @@ typedef struct mbc_bs_sink {
      * tex_height texels; written only when the size matches the session's. */
     uint16_t *texture;
     uint32_t tex_width, tex_height;
-    /* Model update: control displacements (3 per vertex, Q16.16 model units)
-     * and a bitmap of which vertices are controls (bit v % 8 of byte v / 8),
-     * for the loaded model's vertex count; input of mbc_bs_shape_build(). */
-    mbc_q16_t *shape_ctrl_q16;
+    /* Model update, for the loaded model's vertex count: per vertex its
+     * control displacement as coded, q (3 int16_t; the displacement is
+     * q 2^shift Q16.16 model units, |q| <= MBC_BS_SHAPE_Q_MAX) and its shift
+     * (a nibble: bits 4 (v % 2) .. 4 (v % 2) + 3 of byte v / 2), and a
+     * bitmap of which vertices are controls (bit v % 8 of byte v / 8): 6.6
+     * bytes a vertex; input of mbc_bs_shape_build(). */
+    int16_t *shape_ctrl_q;
+    uint8_t *shape_shift;
     uint8_t *shape_mask;
 } mbc_bs_sink;
 
@@ -178,15 +183,16 @@ int mbc_bs_packet_length(const uint8_t *data, size_t len);
 int mbc_bs_packet_peek(const uint8_t *data, size_t len, uint16_t *seq, uint32_t *tick);
 
 /* Model update (SPEC 4, eq 4.1): out = generic vertices + displacement r,
- * where r = ctrl at control vertices and the others are swept `iterations`
+ * where r = q 2^shift at control vertices (the sink's arrays) and the
+ * others are swept `iterations`
  * times in ascending vertex order (Gauss-Seidel), each
  *   r_m = round(sum_k r_n(k) * w_k / 32768)
  * over the model's neighbour list (weights of eq 4.2-4.3, Q1.15), all
  * integer and bit exact; out_xyz_q16 (3 * vertex_count) doubles as the
  * sweep's working array. Results are clamped inside the model coordinate
  * range. Work: iterations x neighbour entries. MBC_OK or MBC_EINVAL. */
-int mbc_bs_shape_build(const mbc_model *m, const mbc_q16_t *ctrl_q16, const uint8_t *mask,
-                       uint32_t iterations, mbc_q16_t *out_xyz_q16);
+int mbc_bs_shape_build(const mbc_model *m, const int16_t *ctrl_q, const uint8_t *shift,
+                       const uint8_t *mask, uint32_t iterations, mbc_q16_t *out_xyz_q16);
 
 /* CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xorout):
  * mbc_bs_crc16("123456789", 9) == 0x29B1. */

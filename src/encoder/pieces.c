@@ -111,7 +111,7 @@ int mbc_bsw_set_shape(mbc_bsw *w, const uint16_t *vertex, const mbc_q16_t (*disp
         w->shape_vertex[i] = vertex[i];
         for (k = 0; k < 3; k++) {
             int64_t q = bs_round_div(disp_q16[i][k], (int64_t)1 << shift);
-            if (q > BS_SINT_MAX || q < -BS_SINT_MAX ||
+            if (q > MBC_BS_SHAPE_Q_MAX || q < -MBC_BS_SHAPE_Q_MAX ||
                 q * ((int64_t)1 << shift) >= MBC_MODEL_MAX_COORD_Q16 ||
                 q * ((int64_t)1 << shift) <= -MBC_MODEL_MAX_COORD_Q16)
                 return MBC_EVALUE;

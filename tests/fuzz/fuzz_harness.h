@@ -75,8 +75,9 @@ static int fuzz_one(const mbc_model *m, const uint8_t *data, size_t size)
     static uint16_t texture[256 * 128];
     mbc_bs_parser *p;
     mbc_bs_sink sink;
-    mbc_q16_t *ctrl, *out;
-    uint8_t *mask;
+    int16_t *ctrl;
+    mbc_q16_t *out;
+    uint8_t *mask, *shift;
     size_t pos = 1, n;
     unsigned mode;
     int accepted = 0, count = 0;
@@ -87,14 +88,16 @@ static int fuzz_one(const mbc_model *m, const uint8_t *data, size_t size)
     ctrl = calloc(3u * m->vertex_count, sizeof(*ctrl));
     out = calloc(3u * m->vertex_count, sizeof(*out));
     mask = calloc((m->vertex_count + 7u) / 8u, 1);
-    if (!p || !ctrl || !out || !mask || mbc_bs_parser_init(p, mbc_bs_parser_size(), m) != MBC_OK)
+    shift = calloc((m->vertex_count + 1u) / 2u, 1);
+    if (!p || !ctrl || !out || !mask || !shift || mbc_bs_parser_init(p, mbc_bs_parser_size(), m) != MBC_OK)
         goto done;
     memset(&sink, 0, sizeof(sink));
     sink.emit = fuzz_emit;
     sink.texture = texture;
     sink.tex_width = 256;
     sink.tex_height = 128;
-    sink.shape_ctrl_q16 = ctrl;
+    sink.shape_ctrl_q = ctrl;
+    sink.shape_shift = shift;
     sink.shape_mask = mask;
     if (mode & 2) {
         uint8_t sp[MBC_BS_MIN_PACKET + MBC_BS_SESSION_SIZE];
@@ -133,12 +136,13 @@ static int fuzz_one(const mbc_model *m, const uint8_t *data, size_t size)
         pos += n ? n : 1;
     }
     if (mode & 8)
-        (void)mbc_bs_shape_build(m, ctrl, mask, 3, out);
+        (void)mbc_bs_shape_build(m, ctrl, shift, mask, 3, out);
 done:
     free(p);
     free(ctrl);
     free(out);
     free(mask);
+    free(shift);
     return accepted;
 }
 

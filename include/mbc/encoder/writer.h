@@ -64,7 +64,9 @@ int mbc_bsw_flush(mbc_bsw *w);
 
 /* Model update: n control vertices (ascending, distinct) with their
  * displacements (Q16.16 model units), quantised to 2^shift Q16 units, to
- * be spread with `iterations` sweeps. Starts a new generation. */
+ * be spread with `iterations` sweeps. Starts a new generation. MBC_EVALUE
+ * when a quantised displacement q needs more than 16 bits (|q| >
+ * MBC_BS_SHAPE_Q_MAX: a larger shift fits it) or leaves the model range. */
 int mbc_bsw_set_shape(mbc_bsw *w, const uint16_t *vertex, const mbc_q16_t (*disp_q16)[3],
                       uint32_t n, uint32_t iterations, uint32_t shift);
 /* Texture: tex_width x tex_height RGB888 texels (row-major), coded with
