@@ -286,14 +286,31 @@ R_ALWAYS_INLINE void r_row_cols(int64_t xl, int64_t xr, int32_t wmax, int32_t *x
 /* floor(2^53 / w) for w in [2^22, 2^30]: 1/w' in Q23 (w' = w / 2^30 >= 1/256).
  * Without a 64-bit divider: w normalised to v = w 2^s (top bit set), the
  * quotient of 2^(21+s) 2^32 by v in two 16-bit digits (Hacker's Delight
- * divlu with a zero low word), the same exact value. */
+ * divlu with a zero low word, mbc_divlu_digit), the same exact value. It
+ * runs for every drawn pixel, so its digits are written out: the first
+ * estimate is below 2^16 (2^(21+s) / 2^15 with s <= 9: no test for it),
+ * and the rare corrections (Knuth's test) are off the straight path. */
 static inline uint32_t r_rcp_q23(uint32_t w_q30)
 {
 #if MBC_DIV64_USE_SOFT
-    int s = mbc_clz32(w_q30);
-    uint32_t v = w_q30 << s, u1 = (uint32_t)1 << (21 + s), q1, q0;
-    q1 = mbc_divlu_digit(u1, 0, v >> 16, v & 0xFFFFu);
-    q0 = mbc_divlu_digit((u1 << 16) - q1 * v, 0, v >> 16, v & 0xFFFFu);
+    const int s = mbc_clz32(w_q30);
+    const uint32_t v = w_q30 << s, vn1 = v >> 16, vn0 = v & 0xFFFFu, u1 = (uint32_t)0x200000u << s;
+    uint32_t q1 = u1 / vn1, rh = u1 - q1 * vn1, q0, un;
+    if (q1 * vn0 > rh << 16) {
+        do {
+            q1--;
+            rh += vn1;
+        } while (rh < 65536u && q1 * vn0 > rh << 16);
+    }
+    un = (u1 << 16) - q1 * v;                  /* the remainder, < v (modulo 2^32: exact) */
+    q0 = un / vn1;
+    rh = un - q0 * vn1;
+    if (q0 >= 65536u || q0 * vn0 > rh << 16) {
+        do {
+            q0--;
+            rh += vn1;
+        } while (rh < 65536u && (q0 >= 65536u || q0 * vn0 > rh << 16));
+    }
     return (q1 << 16) + q0;
 #else
     return (uint32_t)mbc_udiv64_32((uint64_t)1 << 53, w_q30);
