@@ -89,7 +89,8 @@ static void layout(const mbc_model *m, const mbc_decoder_config *c, size_t part[
     part[7] = mbc_model_triangles_in_place(m) ? 0 : align8(nt * 3u * 2u);
     part[8] = 0;                      /* (eye positions: none, the renderer transforms) */
     part[9] = 0;                      /* (normals stay in model space) */
-    part[10] = align8(nv * 3u * 2u) + align8((nv + 1u) / 2u) + align8((nv + 7u) / 8u); /* ctrl, shift, mask */
+    /* model-update controls: q, shift, mask */
+    part[10] = align8(nv * 3u * 2u) + align8((nv + 1u) / 2u) + align8((nv + 7u) / 8u);
     part[11] = 0;
 }
 

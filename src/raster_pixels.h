@@ -111,6 +111,20 @@ R_ALWAYS_INLINE void put888(uint8_t *p, int of, uint32_t c)
     }
 }
 
+/* ---- Rows -------------------------------------------------------------------------- */
+
+/* The columns [*x0, *x1] of a row between its left and right edge (r_edge.x
+ * of each at the row), clipped to the screen's 0..wmax; none if *x0 > *x1. */
+R_ALWAYS_INLINE void r_row_cols(int64_t xl, int64_t xr, int32_t wmax, int32_t *x0, int32_t *x1)
+{
+    *x0 = (int32_t)(xl >> 48);
+    *x1 = (int32_t)(xr >> 48) - 1;
+    if (*x0 < 0)
+        *x0 = 0;
+    if (*x1 > wmax)
+        *x1 = wmax;
+}
+
 /* ---- raster_flat.c ---------------------------------------------------------------- */
 /* Untextured rows (RGB565, RGB888; without depth test: test modes). */
 void r_flat5(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, int32_t rb);

@@ -206,7 +206,7 @@ R_ALWAYS_INLINE int64_t grad_rcp(const r_geo *g, int64_t n)
 /* Gradients of the plane through the attribute values of the sorted
  * corners, per pixel, e16. */
 R_ALWAYS_INLINE void gradients(r_geo *g, int32_t a0, int32_t a1, int32_t a2, int64_t *gx,
-                               int64_t *gy)
+                                 int64_t *gy)
 {
     /* corner values lie in [0, 2^31): differences fit 32 bits, products of
      * them 64 (one multiply instruction on 32-bit cores) */

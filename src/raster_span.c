@@ -23,8 +23,9 @@
 #define STD_LH 7
 
 /* A span [x0, x0 + n) of row `row`; std: the texture is STD_LW x STD_LH. */
-R_ALWAYS_INLINE void tex_span(const r_tconst *tk, const r_tctx *t, int32_t row, uint16_t *zb, uint8_t *p, int32_t x0,
-                              int32_t n, int tf, int of, int bil, int lit, int depth, int std)
+R_ALWAYS_INLINE void tex_span(const r_tconst *tk, const r_tctx *t, int32_t row, uint16_t *zb,
+                              uint8_t *p, int32_t x0, int32_t n, int tf, int of, int bil, int lit,
+                              int depth, int std)
 {
     const int32_t dx = x0 - t->c0, dy = row - t->r0;
     const int bpp = of == P565 ? 2 : 3;

@@ -231,8 +231,7 @@ typedef struct r_tctx {
 #define R_TCTX_OWN offsetof(r_tctx, zrow)
 typedef struct r_cont {
     int64_t c[(R_TCTX_OWN + 7) / 8];    /* the first R_TCTX_OWN bytes of its r_tctx: its
-                                           planes and bounds (the frame's constants and the
-                                           band's rows are set again) */
+                                           planes (the band's rows are set again) */
     r_edge el, es;                      /* long and short edge at the band's last row */
     int32_t midl, bot;                  /* last rows of the upper part and of the triangle */
     uint16_t ref;                       /* the triangle, or R_NO_REF */
@@ -270,26 +269,15 @@ static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
     return (int32_t)r_plane32_at((uint32_t)t->l_q16, t->dl_q16, t->ly_q16, dx, dy);
 }
 
-/* The columns [*x0, *x1] of a row between its left and right edge (r_edge.x
- * of each at the row), clipped to the screen's 0..wmax; none if *x0 > *x1. */
-R_ALWAYS_INLINE void r_row_cols(int64_t xl, int64_t xr, int32_t wmax, int32_t *x0, int32_t *x1)
-{
-    *x0 = (int32_t)(xl >> 48);
-    *x1 = (int32_t)(xr >> 48) - 1;
-    if (*x0 < 0)
-        *x0 = 0;
-    if (*x1 > wmax)
-        *x1 = wmax;
-}
-
 /* ---- Exact reciprocal ------------------------------------------------------ */
 /* floor(2^53 / w) for w in [2^22, 2^30]: 1/w' in Q23 (w' = w / 2^30 >= 1/256).
  * Without a 64-bit divider: w normalised to v = w 2^s (top bit set), the
  * quotient of 2^(21+s) 2^32 by v in two 16-bit digits (Hacker's Delight
  * divlu with a zero low word, mbc_divlu_digit), the same exact value. It
- * runs for every drawn pixel, so its digits are written out: the first
- * estimate is below 2^16 (2^(21+s) / 2^15 with s <= 9: no test for it),
- * and the rare corrections (Knuth's test) are off the straight path. */
+ * runs for every drawn pixel, so the first digit is written out: its
+ * estimate is below 2^16 (2^(21+s) / 2^15 with s <= 9), which spares
+ * mbc_divlu_digit's test for that, and its rare corrections (Knuth's test)
+ * are off the straight path (M4: -7 K instructions a frame). */
 static inline uint32_t r_rcp_q23(uint32_t w_q30)
 {
 #if MBC_DIV64_USE_SOFT
@@ -303,14 +291,7 @@ static inline uint32_t r_rcp_q23(uint32_t w_q30)
         } while (rh < 65536u && q1 * vn0 > rh << 16);
     }
     un = (u1 << 16) - q1 * v;                  /* the remainder, < v (modulo 2^32: exact) */
-    q0 = un / vn1;
-    rh = un - q0 * vn1;
-    if (q0 >= 65536u || q0 * vn0 > rh << 16) {
-        do {
-            q0--;
-            rh += vn1;
-        } while (rh < 65536u && (q0 >= 65536u || q0 * vn0 > rh << 16));
-    }
+    q0 = mbc_divlu_digit(un, 0, vn1, vn0);
     return (q1 << 16) + q0;
 #else
     return (uint32_t)mbc_udiv64_32((uint64_t)1 << 53, w_q30);
