@@ -120,6 +120,7 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
                               int depth, int std)
 {
     const int32_t wmax = (int32_t)r->width - 1;
+    const size_t zstride = r->width, pstride = t->stride;
     const unsigned bpp = of == P565 ? 2u : 3u;
     int64_t xl = le->x, xr = re->x;
     uint16_t *zrow = t->zrow;
@@ -143,8 +144,8 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
             break;
         xl += le->dx;
         xr += re->dx;
-        zrow += r->width;
-        prow += t->stride;
+        zrow += zstride;
+        prow += pstride;
     }
     le->x = xl;
     re->x = xr;

@@ -309,9 +309,13 @@ R_ALWAYS_INLINE void r_corner_uv(const uint16_t *uv, const uint16_t idx[3], uint
 {
     int k;
     for (k = 0; k < 3; k++) {
-        u[k] = (int32_t)uv[2u * idx[k]] + (int32_t)((flags >> k) & 1u) * 65536;
+        u[k] = uv[2u * idx[k]];
         v[k] = uv[2u * idx[k] + 1u];
     }
+    if (!flags)
+        return;                     /* most triangles: no seam, no pole */
+    for (k = 0; k < 3; k++)
+        u[k] += (int32_t)((flags >> k) & 1u) * 65536;
     if (flags & MBC_UV_POLE_MASK) {
         int q = (int)((flags & MBC_UV_POLE_MASK) >> 3) - 1;
         u[q] = (u[(q + 1) % 3] + u[(q + 2) % 3]) / 2;
