@@ -127,10 +127,10 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
     uint8_t *prow = t->prow;
     int32_t row;
     span_consts sc;
-    sc.tex = r->tk.tex;
+    sc.tex = (const uint8_t *)r->tex.texels;
     sc.duw = (uint32_t)t->ux_q30;
     sc.dvw = (uint32_t)t->vx_q30;
-    sc.zc = r->tk.zc;
+    sc.zc = r->zc;
     sc.dz = t->dz_q15;
     sc.dl = t->dl_q16;
 

@@ -226,7 +226,6 @@ int mbc_render_begin(mbc_render *r, const mbc_render_params *p)
             (1u << t->log2_width) != t->width || (1u << t->log2_height) != t->height)
             return MBC_EINVAL;
         r->tex = *t;
-        r->tk.tex = (const uint8_t *)t->texels;
         r->tk.wm = t->width - 1u;
         r->tk.hmax = (int32_t)t->height - 1;
         r->tk.lw = t->log2_width;
@@ -234,7 +233,6 @@ int mbc_render_begin(mbc_render *r, const mbc_render_params *p)
         r->tk.shv = (uint8_t)(21 - t->log2_height);
         r->tk.bsh[0] = (uint8_t)(33 - t->log2_width);
         r->tk.bsh[1] = (uint8_t)(33 - t->log2_height);
-        r->tk.zc = r->zc;
     } else {
         memset(&r->tex, 0, sizeof(r->tex));
     }

@@ -115,16 +115,14 @@ enum { R_IDLE = 0, R_FRAME = 1, R_BANDS = 2 };
  * the band memory, which is therefore at least this many counters long. */
 #define R_SORT_BUCKETS 256u
 
-/* The texture and camera constants the textured spans read, set once a
- * frame (mbc_render_begin). */
+/* The texture constants the textured spans of any texture size read, set
+ * once a frame (mbc_render_begin). */
 typedef struct r_tconst {
-    const uint8_t *tex;
     uint32_t wm;                        /* width - 1 */
     int32_t hmax;                       /* height - 1 */
     uint8_t lw;                         /* log2 width */
     uint8_t shu, shv;                   /* 21 - lw, 21 - lh: the texel of a Q21 coordinate */
     uint8_t bsh[2];                     /* 33 - lw, 33 - lh: texels Q20 of a Q53 product */
-    uint32_t zc;                        /* mbc_render.zc */
 } r_tconst;
 
 struct r_tctx;
@@ -147,7 +145,7 @@ struct mbc_render {
     /* frame */
     mbc_render_params params;
     mbc_texture tex;
-    r_tconst tk;                /* textured frames: what the spans need of tex and zc */
+    r_tconst tk;                /* textured frames: what the spans need of tex */
     uint8_t state;
     uint8_t aborted;            /* mbc_render_abort ended the frame: the next band call says DONE */
     uint8_t textured, lit, sort_shift;
