@@ -267,33 +267,23 @@ static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
     return (int32_t)r_plane32_at((uint32_t)t->l_q16, t->dl_q16, t->ly_q16, dx, dy);
 }
 
-/* ---- Exact reciprocal ------------------------------------------------------ */
-/* floor(2^53 / w) for w in [2^22, 2^30]: 1/w' in Q23 (w' = w / 2^30 >= 1/256).
- * Without a 64-bit divider: w normalised to v = w 2^s (top bit set), the
- * quotient of 2^(21+s) 2^32 by v in two 16-bit digits (Hacker's Delight
- * divlu with a zero low word, mbc_divlu_digit), the same exact value. It
- * runs for every drawn pixel, so the first digit is written out: its
- * estimate is below 2^16 (2^(21+s) / 2^15 with s <= 9), which spares
- * mbc_divlu_digit's test for that, and its rare corrections (Knuth's test)
- * are off the straight path (M4: -7 K instructions a frame). */
+/* ---- Per-pixel reciprocal ---------------------------------------------------- */
+/* 1/w' in Q23 (w' = w / 2^30, w in [2^22, 2^30]) to 16 bits: w normalised
+ * to v = w 2^s (top bit set), its top 16 bits vh in [2^15, 2^16), and
+ *   r = floor((2^32 - 1) / vh) 2^(5 + s),
+ * so 2^53 (1 - 2^-16) < r w < 2^53 (1 + 2^-15) (tests/test_fixed.c), r is
+ * non-increasing in w, and r <= 2^31. One 32/32 division, which every core
+ * the receiver targets has (Cortex-M3 and up, x86-64), where the exact
+ * floor(2^53 / w) of sessions 2-8 needed a 64/32 one, about 30 Thumb-2
+ * instructions of 16-bit digits on a core without it: M4 -0.11 M
+ * instructions a frame, x86-64 +5 % (its 64-bit divider was one
+ * instruction; the normalisation costs it seven). At most 0.023 texel at
+ * u = 2 widths of a 256-texel texture (1/43), 0.01 measured
+ * (tests/test_render_persp.c). */
 static inline uint32_t r_rcp_q23(uint32_t w_q30)
 {
-#if MBC_DIV64_USE_SOFT
     const int s = mbc_clz32(w_q30);
-    const uint32_t v = w_q30 << s, vn1 = v >> 16, vn0 = v & 0xFFFFu, u1 = (uint32_t)0x200000u << s;
-    uint32_t q1 = u1 / vn1, rh = u1 - q1 * vn1, q0, un;
-    if (q1 * vn0 > rh << 16) {
-        do {
-            q1--;
-            rh += vn1;
-        } while (rh < 65536u && q1 * vn0 > rh << 16);
-    }
-    un = (u1 << 16) - q1 * v;                  /* the remainder, < v (modulo 2^32: exact) */
-    q0 = mbc_divlu_digit(un, 0, vn1, vn0);
-    return (q1 << 16) + q0;
-#else
-    return (uint32_t)mbc_udiv64_32((uint64_t)1 << 53, w_q30);
-#endif
+    return (0xFFFFFFFFu / ((w_q30 << s) >> 16)) << (5 + s);
 }
 
 /* ---- Pixel formats ----------------------------------------------------------- */

@@ -865,19 +865,48 @@ static void test_div64(void **state)
     assert_true(mbc_sdiv64(INT64_MIN, 1) == INT64_MIN);
     assert_true(mbc_sdiv64(-7, INT64_C(1) << 40) == 0);
     assert_true(mbc_sdiv64(INT64_MAX, INT64_C(1) << 40) == INT64_MAX / (INT64_C(1) << 40));
-    /* the renderer's reciprocal floor(2^53 / w), w in [2^22, 2^30]: every
-     * power of two and its neighbours, then random values */
-    for (i = 22; i <= 30; i++) {
-        uint32_t w = (uint32_t)1 << i;
-        assert_true(r_rcp_q23(w) == (UINT64_C(1) << 53) / w);
-        if (i > 22)
-            assert_true(r_rcp_q23(w - 1) == (UINT64_C(1) << 53) / (w - 1));
-        if (i < 30)
-            assert_true(r_rcp_q23(w + 1) == (UINT64_C(1) << 53) / (w + 1));
-    }
-    for (k = 0; k < 2000000; k++) {
-        uint32_t w = ((uint32_t)1 << 22) + (uint32_t)(rng64() % (((uint64_t)1 << 30) - ((uint64_t)1 << 22) + 1));
-        assert_true(r_rcp_q23(w) == (UINT64_C(1) << 53) / w);
+    /* the renderer's per-pixel reciprocal (render_internal.h), w in
+     * [2^22, 2^30]: its definition computed another way (normalised by a
+     * loop, 64-bit arithmetic), its bounds 2^53 (1 - 2^-16) < r w < 2^53 (1 +
+     * 2^-15), and never increasing with w (no texture coordinate runs
+     * backwards), at every power of two and its neighbours, then at random */
+    {
+        const uint64_t one = UINT64_C(1) << 53;
+        uint32_t prev_w = 0, prev_r = 0;
+        for (k = -(2 * 8 + 1); k < 2000000; k++) {
+            uint32_t w, r, vh;
+            int s = 0;
+            if (k < 0) {
+                int b = (int)(-k - 1);   /* 16..0: 2^30, 2^30 - 1, 2^29, ..., 2^23 - 1, 2^22 */
+                w = ((uint32_t)1 << (22 + (b + 1) / 2)) - (uint32_t)(b & 1);
+            } else {
+                w = ((uint32_t)1 << 22) + (uint32_t)(rng64() % (((uint64_t)1 << 30) - ((uint64_t)1 << 22) + 1));
+            }
+            while (!((w << s) & 0x80000000u))
+                s++;
+            vh = (w << s) >> 16;
+            r = r_rcp_q23(w);
+            assert_true((uint64_t)r == (UINT64_C(0xFFFFFFFF) / vh) << (5 + s));
+            assert_true((uint64_t)r * w > one - (one >> 16));
+            assert_true((uint64_t)r * w < one + (one >> 15));
+            assert_true(r <= UINT32_C(0x80000000));
+            if (k <= 0 || (k & 1)) {
+                /* the boundaries in order, then random pairs */
+                if (prev_w && w > prev_w)
+                    assert_true(r <= prev_r);
+                if (prev_w && w < prev_w)
+                    assert_true(r >= prev_r);
+            }
+            prev_w = w;
+            prev_r = r;
+        }
+        /* the neighbours of every octave boundary, where s changes */
+        for (i = 23; i <= 30; i++) {
+            uint32_t w = (uint32_t)1 << i;
+            assert_true(r_rcp_q23(w - 1) >= r_rcp_q23(w));
+            if (i < 30)
+                assert_true(r_rcp_q23(w) >= r_rcp_q23(w + 1));
+        }
     }
     /* the set-up's area reciprocal (raster_setup.c: area_rcp) from two
      * digits: floor((2^63 - 1) / m) / 2^8 for normalised m */

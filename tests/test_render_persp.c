@@ -3,7 +3,7 @@
  * steep w gradients), a close-up wall, random triangles. The texture names its texels, so each pixel tells
  * which texel it sampled; the exact texture coordinate of the pixel centre
  * must lie in that texel up to a tolerance, and the worst excursion is
- * reported. Also the exact reciprocal. */
+ * reported. Also the per-pixel reciprocal's bounds. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -225,6 +225,8 @@ static void test_grazing_floor(void **state)
     print_message("grazing floor: %ld pixels, worst %.5f texel outside the sampled texel "
                   "(vertex snapping adds up to %.3f)\n", judged, worst, w3);
     assert_true(judged > 8000);
+    /* the reciprocal's relative error (< 2^-15, render_internal.h) times the
+     * texel coordinate, 0.008 texel at u = one 256-texel width: 0.006 here */
     assert_true(worst < 0.01);
     assert_true(w3 < 0.5);
     /* the same in bands of 7 lines */
@@ -270,7 +272,8 @@ static void test_random_triangles(void **state)
     }
     print_message("random triangles: %ld pixels, worst %.5f texel\n", judged_all, worst_all);
     assert_true(judged_all > 20000 / (tu_under_valgrind() ? 5 : 1));
-    assert_true(worst_all < 0.01);
+    /* as above; u runs to 4 widths here (0.03 texel at most), 0.0094 measured */
+    assert_true(worst_all < 0.015);
 }
 
 /* The two tests below sample a texture of one colour, RGB (200, 100, 50). */
@@ -406,17 +409,18 @@ static void test_sliver_depth_wraps(void **state)
     free(texels);
 }
 
-/* The exact reciprocal floor(2^53 / w) over its range. */
+/* The per-pixel reciprocal r ~ 2^53 / w over its range: 2^53 (1 - 2^-16) <
+ * r w < 2^53 (1 + 2^-15) (tests/test_fixed.c checks its definition). */
 static void test_reciprocal(void **state)
 {
     uint32_t w;
     (void)state;
     for (w = (1u << 22); w <= (1u << 30); w += 4093u) {
         uint64_t q = r_rcp_q23(w);
-        assert_true(q * w <= ((uint64_t)1 << 53));
-        assert_true((q + 1) * w > ((uint64_t)1 << 53));
+        assert_true(q * w > ((uint64_t)1 << 53) - ((uint64_t)1 << 37));
+        assert_true(q * w < ((uint64_t)1 << 53) + ((uint64_t)1 << 38));
     }
-    assert_int_equal(r_rcp_q23(1u << 30), 1u << 23);
+    assert_int_equal(r_rcp_q23(1u << 30), 131071u << 6);   /* 2^23 (1 - 2^-17) */
 }
 
 int main(void)
