@@ -61,10 +61,11 @@ R_ALWAYS_INLINE void tex_span(const r_tconst *tk, const span_consts *sc, const r
         if (!depth || zz < zb[i]) {
             /* a pixel that passed the test has z < 65535 2^15: w in range */
             const uint32_t zw = depth ? z : r_z_clamp(z);
-            const uint32_t r = r_rcp_q23(R_W_ONE - (uint32_t)(((uint64_t)zw * zc) >> 33));
-            /* Q30 x Q23 (r <= 2^31) = Q53 of the size; its high word Q21 */
-            const int64_t pu = (int64_t)(int32_t)uw * (int64_t)r;
-            const int64_t pv = (int64_t)(int32_t)vw * (int64_t)r;
+            const int32_t r = (int32_t)r_rcp_q23(R_W_ONE - (uint32_t)(((uint64_t)zw * zc) >> 33));
+            /* Q30 x Q23 (r < 2^31: signed 32 x 32 products, one instruction
+             * on Thumb-2) = Q53 of the size; its high word Q21 */
+            const int64_t pu = (int64_t)(int32_t)uw * r;
+            const int64_t pv = (int64_t)(int32_t)vw * r;
             if (depth)
                 zb[i] = (uint16_t)zz;
             if (bil) {

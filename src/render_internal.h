@@ -272,7 +272,7 @@ static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
  * to v = w 2^s (top bit set), its top 16 bits vh in [2^15, 2^16), and
  *   r = floor((2^32 - 1) / vh) 2^(5 + s),
  * so 2^53 (1 - 2^-16) < r w < 2^53 (1 + 2^-15) (tests/test_fixed.c), r is
- * non-increasing in w, and r <= 2^31. One 32/32 division, which every core
+ * non-increasing in w, and r < 2^31 (an int32). One 32/32 division, which every core
  * the receiver targets has (Cortex-M3 and up, x86-64), where the exact
  * floor(2^53 / w) of sessions 2-8 needed a 64/32 one, about 30 Thumb-2
  * instructions of 16-bit digits on a core without it: M4 -0.11 M

@@ -889,7 +889,7 @@ static void test_div64(void **state)
             assert_true((uint64_t)r == (UINT64_C(0xFFFFFFFF) / vh) << (5 + s));
             assert_true((uint64_t)r * w > one - (one >> 16));
             assert_true((uint64_t)r * w < one + (one >> 15));
-            assert_true(r <= UINT32_C(0x80000000));
+            assert_true(r < UINT32_C(0x80000000));   /* the spans take it as an int32 */
             if (k <= 0 || (k & 1)) {
                 /* the boundaries in order, then random pairs */
                 if (prev_w && w > prev_w)
