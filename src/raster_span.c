@@ -6,11 +6,12 @@
  * z zc). A span evaluates the planes at its first pixel and steps U, V (Q30
  * of the texture size times w, signed: a rounding below 0 stays below 0)
  * and the depth by their gradients; a pixel that passes the depth test
- * (early reject, before any texel is read) takes one exact reciprocal of
- * its w and gets u = U / w, v = V / w from the high words of two 32x32
- * products: Q21 of the texture size, within 2^-21 of the exact quotient of
- * the stepped planes (tests/test_render_persp.c measures it against a
- * double-precision reference). s repeats by masking,
+ * (early reject, before any texel is read) takes one reciprocal of its w
+ * (r_rcp_q23: 16 bits, one 32/32 division) and gets u = U / w, v = V / w
+ * from the high words of two 32x32 products: Q21 of the texture size,
+ * within a relative 2^-15 of the exact quotient of the stepped planes
+ * (tests/test_render_persp.c measures it against a double-precision
+ * reference: 0.01 texel at most). s repeats by masking,
  * t is clamped per pixel, so no texture coordinate, however degenerate the
  * triangle, addresses outside the texture. */
 #include "raster_pixels.h"
