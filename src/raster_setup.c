@@ -53,33 +53,64 @@ static inline int64_t floordiv64(int64_t a, int64_t b)
     return a - q * b < 0 ? q - 1 : q;
 }
 
+/* An edge with slope ed->dx (Q48, rounded down) from (xa, ya), positioned
+ * at a row after its first (a band starting mid-edge): k steps of the slope
+ * from the first row, the very value the whole frame reaches (|k slope|
+ * stays within the edge's width, < 2^14 pixels). */
+static void edge_later_row(r_edge *ed, int32_t xa, int32_t ya, int32_t row)
+{
+    const int32_t first = ((ya - R_HALF) >> R_SUB) + 1;
+    const int64_t f0 = (int64_t)first * R_ONE + R_HALF - ya; /* (0, 256] */
+    ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + ((f0 * ed->dx) >> R_SUB) + (F48 - 1) +
+            (int64_t)(row - first) * ed->dx;
+}
+
 /* Edge from (xa, ya) to (xb, yb), ya < yb (Q8), positioned at pixel row
  * `row`, whose centre lies in (ya, yb]. Slope and start are rounded down. */
 R_SIZE_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
 {
     int64_t dx = xb - xa, dy = yb - ya, f = (int64_t)row * R_ONE + R_HALF - ya;
     uint64_t adx = (uint64_t)(dx < 0 ? -dx : dx), udy = (uint64_t)dy;
+#if MBC_DIV64_USE_SOFT
+    /* an edge under 256 rows with |slope| < 64 pixels a row, the common
+     * case, in 32-bit words on a 32-bit core (the values of the 64-bit
+     * code below; M4 -25 K instructions a frame): the slope floor(dx 2^48 /
+     * dy) by long division in 16-bit digits, four 32-bit divisions (adx <
+     * 2^22 itself, then three zero digits), and at its first row the start
+     * x(ya) + floor(f slope / 256) from a 32x32->64 product by f <= 256 */
+    const uint32_t adx32 = (uint32_t)adx, udy32 = (uint32_t)udy, f32 = (uint32_t)f;
+    if (udy32 < 65536u && adx32 < (udy32 << 6)) {
+        const uint32_t q1 = adx32 / udy32;
+        uint32_t r = adx32 - q1 * udy32, q2, q3, q4, ph;
+        uint64_t sl, p;
+        q2 = (r << 16) / udy32;
+        r = (r << 16) - q2 * udy32;
+        q3 = (r << 16) / udy32;
+        r = (r << 16) - q3 * udy32;
+        q4 = (r << 16) / udy32;
+        r = (r << 16) - q4 * udy32;
+        sl = ((uint64_t)((q1 << 16) | q2) << 32) | ((q3 << 16) | q4);
+        if (xb < xa)
+            sl = 0u - sl - (r != 0);
+        ed->dx = (int64_t)sl;
+        if (f32 > (uint32_t)R_ONE) {
+            edge_later_row(ed, xa, ya, row);
+            return;
+        }
+        p = (uint64_t)(uint32_t)sl * f32;
+        ph = (uint32_t)(p >> 32) + (uint32_t)(sl >> 32) * f32;
+        ed->x = (int64_t)(((uint64_t)(uint32_t)(((int32_t)ph >> R_SUB) +
+                                                 (int32_t)((uint32_t)(xa - R_HALF) << 8)) << 32) |
+                          (((uint32_t)p >> R_SUB) | (ph << (32 - R_SUB)))) + (F48 - 1);
+        return;
+    }
+#endif
 
     if (adx < (udy << 6)) {
         /* |slope| < 64 pixels a row: floor(dx 2^48 / dy) */
         uint64_t sl;
         int inexact;
-#if MBC_DIV64_USE_SOFT
-        if (udy < 65536u) {
-            /* an edge under 256 rows: long division by 16-bit digits, four
-             * 32-bit divisions: adx < 2^22 itself (the slope < 64 makes
-             * its top digit's quotient 0), then three zero digits */
-            uint32_t d = (uint32_t)udy, q1 = (uint32_t)adx / d, r = (uint32_t)adx - q1 * d;
-            uint32_t q2 = (r << 16) / d, q3, q4;
-            r = (r << 16) - q2 * d;
-            q3 = (r << 16) / d;
-            r = (r << 16) - q3 * d;
-            q4 = (r << 16) / d;
-            r = (r << 16) - q4 * d;
-            sl = ((uint64_t)q1 << 48) | ((uint64_t)q2 << 32) | ((uint64_t)q3 << 16) | q4;
-            inexact = r != 0;
-        } else
-#else
+#if !MBC_DIV64_USE_SOFT
         if (adx < 32768u) {
             /* a native 64-bit divider: adx 2^48 fits 63 bits */
             sl = (adx << 48) / udy;
@@ -99,13 +130,7 @@ R_SIZE_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int
             ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + ((f * ed->dx) >> R_SUB) +
                     (F48 - 1);
         } else {
-            /* a later row (a band starting mid-edge): k steps of the slope
-             * from the first row, the very value the whole frame reaches
-             * (|k slope| stays within the edge's width, < 2^14 pixels) */
-            const int32_t first = ((ya - R_HALF) >> R_SUB) + 1;
-            const int64_t f0 = (int64_t)first * R_ONE + R_HALF - ya; /* (0, 256] */
-            ed->x = (int64_t)(xa - R_HALF) * ((int64_t)1 << 40) + ((f0 * ed->dx) >> R_SUB) +
-                    (F48 - 1) + (int64_t)(row - first) * ed->dx;
+            edge_later_row(ed, xa, ya, row);
         }
         return;
     } else {
