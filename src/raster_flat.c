@@ -19,8 +19,8 @@ R_ALWAYS_INLINE void flat_rows(const mbc_render *r, const r_tctx *t, r_edge *le,
         int32_t x0, x1;
         r_row_cols(le->x, re->x, wmax, &x0, &x1);
         if (x0 <= x1) {
-            uint32_t z = r_z_at(t, x0 - t->c0, row - t->r0);
-            int32_t l = r_l_at(t, x0 - t->c0, row - t->r0);
+            uint32_t z = r_z_at(t, x0 - t->p.c0, row - t->p.r0);
+            int32_t l = r_l_at(t, x0 - t->p.c0, row - t->p.r0);
             for (i = x0; i <= x1; i++) {
                 uint32_t zz = z >> 15;
                 if (!depth || zz < zrow[i]) {
@@ -28,8 +28,8 @@ R_ALWAYS_INLINE void flat_rows(const mbc_render *r, const r_tctx *t, r_edge *le,
                         zrow[i] = (uint16_t)zz;
                     put888(prow + bpp * i, of, modulate(c0, l));
                 }
-                z += (uint32_t)t->dz_q15;
-                l += t->dl_q16;
+                z += (uint32_t)t->p.dz_q15;
+                l += t->p.dl_q16;
             }
         }
         if (row == rb)

@@ -35,8 +35,13 @@
  * either way (shared, they saved 0.5 KB for +0.7 %). */
 #if defined(__OPTIMIZE_SIZE__)
 #define R_SIZE_INLINE static
+/* a cache entry's planes copied by assignment: ldm/stm, where -Os made
+ * memcpy a loop of 8-byte steps (M4 -25 K instructions a frame); built for
+ * speed, memcpy (gcc -O3 on x86-64: 6 K fewer than the assignment) */
+#define R_COPY_PLANES(d, s) (*(d) = *(s))
 #else
 #define R_SIZE_INLINE R_ALWAYS_INLINE
+#define R_COPY_PLANES(d, s) memcpy((d), (s), sizeof *(d))
 #endif
 
 /* |gradient| limit, e16 per pixel: 2^36 attribute units a pixel, 32 times
@@ -343,7 +348,7 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
     if (in && in->ref == ref) {
         /* it continues from the band above: its planes and edges as they were
          * there, the edges one row on (the values whole-frame mode steps to) */
-        memcpy(&c, in->c, R_TCTX_OWN);
+        R_COPY_PLANES(&c.p, &in->p);
         el = in->el;
         es = in->es;
         midl = in->midl;
@@ -387,10 +392,10 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
         goto none;
     g.x0 = s0->x_q8;
     g.y0 = s0->y_q8;
-    c.c0 = g.x0 >> R_SUB;
-    c.r0 = g.y0 >> R_SUB;
-    g.ox = c.c0 * R_ONE + R_HALF - g.x0;
-    g.oy = c.r0 * R_ONE + R_HALF - g.y0;
+    c.p.c0 = g.x0 >> R_SUB;
+    c.p.r0 = g.y0 >> R_SUB;
+    g.ox = c.p.c0 * R_ONE + R_HALF - g.x0;
+    g.oy = c.p.r0 * R_ONE + R_HALF - g.y0;
     g.dx1 = s1->x_q8 - g.x0;
     g.dy1 = s1->y_q8 - g.y0;
     g.dx2 = s2->x_q8 - g.x0;
@@ -415,26 +420,26 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
     /* depth: z_S * 65535 in Q15 at the corners, linear in screen space */
     plane32(&g, (int32_t)(((int64_t)(R_W_ONE - s0->w_q30) * r->zk) >> 31),
           (int32_t)(((int64_t)(R_W_ONE - s1->w_q30) * r->zk) >> 31),
-          (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.z_q15, &c.dz_q15,
-          &c.zy_q15, 0);
+          (int32_t)(((int64_t)(R_W_ONE - s2->w_q30) * r->zk) >> 31), &c.p.z_q15, &c.p.dz_q15,
+          &c.p.zy_q15, 0);
     if (r->textured) {
         tri_uv(r, ref, mesh, t, tu, tv);
         plane32(&g, (int32_t)(((int64_t)tu[k0] * s0->w_q30) >> 18),
               (int32_t)(((int64_t)tu[k1] * s1->w_q30) >> 18),
-              (int32_t)(((int64_t)tu[k2] * s2->w_q30) >> 18), &c.u_q30, &c.ux_q30, &c.uy_q30, 2);
+              (int32_t)(((int64_t)tu[k2] * s2->w_q30) >> 18), &c.p.u_q30, &c.p.ux_q30, &c.p.uy_q30, 2);
         plane32(&g, (int32_t)(((int64_t)tv[k0] * s0->w_q30) >> 18),
               (int32_t)(((int64_t)tv[k1] * s1->w_q30) >> 18),
-              (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.v_q30, &c.vx_q30, &c.vy_q30, 2);
+              (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.p.v_q30, &c.p.vx_q30, &c.p.vy_q30, 2);
     }
     if (r->lit) {
         uint32_t l0;
         plane32(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
-                (int32_t)r->vlight[i2] << 16, &l0, &c.dl_q16, &c.ly_q16, 0);
-        c.l_q16 = (int32_t)l0;
+                (int32_t)r->vlight[i2] << 16, &l0, &c.p.dl_q16, &c.p.ly_q16, 0);
+        c.p.l_q16 = (int32_t)l0;
     } else {
-        c.l_q16 = 255 << 16;
-        c.ly_q16 = 0;
-        c.dl_q16 = 0;
+        c.p.l_q16 = 255 << 16;
+        c.p.ly_q16 = 0;
+        c.p.dl_q16 = 0;
     }
     /* the long edge v0-v2 and the short edges v0-v1 (upper part), v1-v2 */
     edge_init(&el, s0->x_q8, s0->y_q8, s2->x_q8, s2->y_q8, ra);
@@ -466,7 +471,7 @@ rows:
 done:
     if (keep && out) {
         /* (out may be in: everything of it has been read) */
-        memcpy(out->c, &c, R_TCTX_OWN);
+        R_COPY_PLANES(&out->p, &c.p);
         out->el = el;
         out->es = es;
         out->midl = midl;

@@ -39,7 +39,7 @@ R_ALWAYS_INLINE void tex_span(const r_tconst *tk, const span_consts *sc, const r
                               int32_t row, uint16_t *zb, uint8_t *p, int32_t x0, int32_t n,
                               int tf, int of, int bil, int lit, int depth, int std)
 {
-    const int32_t dx = x0 - t->c0, dy = row - t->r0;
+    const int32_t dx = x0 - t->p.c0, dy = row - t->p.r0;
     const int bpp = of == P565 ? 2 : 3;
     const uint8_t *tex = sc->tex;
     const unsigned lw = std ? STD_LW : tk->lw, shu = std ? 21 - STD_LW : tk->shu;
@@ -53,8 +53,8 @@ R_ALWAYS_INLINE void tex_span(const r_tconst *tk, const span_consts *sc, const r
      * plane is drawn at 0); U, V at Q30 (U < 2 and V < 1 inside the
      * triangle; stepped modulo 2^32, only a sliver's wrap) */
     uint32_t z = r_z_clamp(r_z_at(t, dx, dy));
-    uint32_t uw = r_plane32_at(t->u_q30, t->ux_q30, t->uy_q30, dx, dy);
-    uint32_t vw = r_plane32_at(t->v_q30, t->vx_q30, t->vy_q30, dx, dy);
+    uint32_t uw = r_plane32_at(t->p.u_q30, t->p.ux_q30, t->p.uy_q30, dx, dy);
+    uint32_t vw = r_plane32_at(t->p.v_q30, t->p.vx_q30, t->p.vy_q30, dx, dy);
     int32_t l = lit ? r_l_at(t, dx, dy) : 0, i;
 
     for (i = 0; i < n; i++) {
@@ -130,11 +130,11 @@ R_ALWAYS_INLINE void tex_rows(const mbc_render *r, const r_tctx *t, r_edge *le, 
     int32_t row;
     span_consts sc;
     sc.tex = (const uint8_t *)r->tex.texels;
-    sc.duw = (uint32_t)t->ux_q30;
-    sc.dvw = (uint32_t)t->vx_q30;
+    sc.duw = (uint32_t)t->p.ux_q30;
+    sc.dvw = (uint32_t)t->p.vx_q30;
     sc.zc = r->zc;
-    sc.dz = t->dz_q15;
-    sc.dl = t->dl_q16;
+    sc.dz = t->p.dz_q15;
+    sc.dl = t->p.dl_q16;
 
     for (row = ra;; row++) {
         int32_t x0, x1;

@@ -209,14 +209,16 @@ typedef struct r_edge {
  * Q30 of the texture size, depth z_q15 and light l_q16, each a 32-bit
  * value and rounded gradients, evaluated modulo 2^32 (exact wherever the
  * true value is in range; see r_z_at). */
-typedef struct r_tctx {
-    /* the triangle's own values (up to zrow: what the set-up cache keeps) */
+typedef struct r_planes {
     uint32_t u_q30, v_q30;              /* U = u w, V = v w: Q30 of the texture size */
     int32_t ux_q30, uy_q30, vx_q30, vy_q30;
     int32_t c0, r0;
     uint32_t z_q15;
     int32_t dz_q15, zy_q15;             /* per pixel along a row, a column */
     int32_t l_q16, dl_q16, ly_q16;
+} r_planes;
+typedef struct r_tctx {
+    r_planes p;                         /* the triangle's own values: what the set-up cache keeps */
     /* the band's rows */
     uint16_t *zrow;                     /* depth row of the first row */
     uint8_t *prow;                      /* pixel row of the first row */
@@ -225,11 +227,10 @@ typedef struct r_tctx {
 
 /* A triangle that continues into the next band, as the set-up left it at
  * the end of this one (raster_setup.c): set-ups saved for the next band in
- * the renderer's continuation cache. */
-#define R_TCTX_OWN offsetof(r_tctx, zrow)
+ * the renderer's continuation cache (its planes as a struct of words, which
+ * copies well: R_COPY_PLANES in raster_setup.c). */
 typedef struct r_cont {
-    int64_t c[(R_TCTX_OWN + 7) / 8];    /* the first R_TCTX_OWN bytes of its r_tctx: its
-                                           planes (the band's rows are set again) */
+    r_planes p;                         /* its planes (the band's rows are set again) */
     r_edge el, es;                      /* long and short edge at the band's last row */
     int32_t midl, bot;                  /* last rows of the upper part and of the triangle */
     uint16_t ref;                       /* the triangle, or R_NO_REF */
@@ -255,7 +256,7 @@ static inline uint32_t r_plane32_at(uint32_t a, int32_t ax, int32_t ay, int32_t 
  * rounding below 0 wrap to the top). */
 static inline uint32_t r_z_at(const r_tctx *t, int32_t dx, int32_t dy)
 {
-    return r_plane32_at(t->z_q15, t->dz_q15, t->zy_q15, dx, dy);
+    return r_plane32_at(t->p.z_q15, t->p.dz_q15, t->p.zy_q15, dx, dy);
 }
 static inline uint32_t r_z_clamp(uint32_t z)
 {
@@ -264,7 +265,7 @@ static inline uint32_t r_z_clamp(uint32_t z)
 /* Light (Q16) at (dx, dy). */
 static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
 {
-    return (int32_t)r_plane32_at((uint32_t)t->l_q16, t->dl_q16, t->ly_q16, dx, dy);
+    return (int32_t)r_plane32_at((uint32_t)t->p.l_q16, t->p.dl_q16, t->p.ly_q16, dx, dy);
 }
 
 /* ---- Per-pixel reciprocal ---------------------------------------------------- */
