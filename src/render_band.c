@@ -38,6 +38,28 @@ static void fill64(uint8_t *p, size_t n, uint64_t pat)
     volatile uint64_t *q = (volatile uint64_t *)(void *)p;
     size_t i = 0;
 
+#if defined(__GNUC__) && defined(__thumb2__) && (defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_7EM__))
+    /* Cortex-M3/M4/M7: 64 bytes a loop pass in four stores of four
+     * registers, 6 instructions where the loop below takes 18 (M4 -20 K
+     * instructions a QCIF frame: the frame's pixels and depths are 100 KB) */
+    if (n >= 8) {
+        register uint32_t w0 __asm__("r0") = (uint32_t)pat, w1 __asm__("r1") = (uint32_t)(pat >> 32);
+        register uint32_t w2 __asm__("r2") = (uint32_t)pat, w3 __asm__("r3") = (uint32_t)(pat >> 32);
+        uint8_t *d = p;
+        size_t blocks = n / 8;
+        __asm__ volatile("1:\n\t"
+                         "stmia %0!, {r0-r3}\n\t"
+                         "stmia %0!, {r0-r3}\n\t"
+                         "stmia %0!, {r0-r3}\n\t"
+                         "stmia %0!, {r0-r3}\n\t"
+                         "subs %1, %1, #1\n\t"
+                         "bne 1b"
+                         : "+r"(d), "+r"(blocks)
+                         : "r"(w0), "r"(w1), "r"(w2), "r"(w3)
+                         : "cc", "memory");
+        i = n & ~(size_t)7;
+    }
+#endif
     for (; i + 4 <= n; i += 4) {
         q[i] = pat;
         q[i + 1] = pat;
