@@ -1,6 +1,8 @@
 /* Mesh deformation of the animation engine: AU displacements (eq 6.3-6.5)
  * spread by the packer's eq 4.1 influence lists, the jaw rotation driven
  * by AU26, and the vertex normals the renderer lights with. */
+#include <string.h>
+
 #include "anim_internal.h"
 #include "div64.h"
 
@@ -159,6 +161,15 @@ static int normal_shift(const mbc_anim *a)
 #define FACE_ROUND(c, s, half) ((uint32_t)(((uint64_t)(c) + (half)) >> (s)))  /* the same low word */
 #endif
 
+/* q[0..2] += (cx, cy, cz) modulo 2^32 */
+#define ACC_ADD(q, cx, cy, cz)                                                                     \
+    do {                                                                                           \
+        int32_t *q_ = (q);                                                                         \
+        q_[0] = (int32_t)((uint32_t)q_[0] + (cx));                                                 \
+        q_[1] = (int32_t)((uint32_t)q_[1] + (cy));                                                 \
+        q_[2] = (int32_t)((uint32_t)q_[2] + (cz));                                                 \
+    } while (0)
+
 /* Vertex normal = normalised sum of the adjacent faces' cross products
  * (area-weighted), to Q2.14. Each face's cross product (exact, int64) is
  * rounded to 2^-s of itself (normal_shift) so that the sums are int32: 12
@@ -177,8 +188,7 @@ static void compute_normals(mbc_anim *a)
      * little-endian: one load an index instead of a call a triangle) */
     const uint16_t *tris = mbc_model_triangles_in_place(&a->model);
     uint32_t i, t;
-    for (i = 0; i < 3 * a->vertex_count; i++)
-        acc[i] = 0;
+    memset(acc, 0, 12u * a->vertex_count);
     for (t = 0; t < a->model.triangle_count; t++) {
         uint16_t v[3];
         const mbc_q16_t *p0, *p1, *p2;
@@ -199,12 +209,10 @@ static void compute_normals(mbc_anim *a)
         cx = FACE_ROUND((int64_t)e1y * e2z - (int64_t)e1z * e2y, s, half);
         cy = FACE_ROUND((int64_t)e1z * e2x - (int64_t)e1x * e2z, s, half);
         cz = FACE_ROUND((int64_t)e1x * e2y - (int64_t)e1y * e2x, s, half);
-        for (i = 0; i < 3; i++) {
-            int32_t *q = acc + 3u * v[i];
-            q[0] = (int32_t)((uint32_t)q[0] + cx);
-            q[1] = (int32_t)((uint32_t)q[1] + cy);
-            q[2] = (int32_t)((uint32_t)q[2] + cz);
-        }
+        /* written out: -Os keeps a three-pass loop (M4 -10 K a frame) */
+        ACC_ADD(acc + 3u * v[0], cx, cy, cz);
+        ACC_ADD(acc + 3u * v[1], cx, cy, cz);
+        ACC_ADD(acc + 3u * v[2], cx, cy, cz);
     }
     /* in place: normal i (6 bytes at 6 i) lands on accumulators already read */
     for (i = 0; i < a->vertex_count; i++)
@@ -215,9 +223,7 @@ void mbc_anim_deform(mbc_anim *a)
 {
     const mbc_q16_t *rest = anim_rest(a);
     mbc_q16_t *pos = anim_pos(a);
-    uint32_t i;
-    for (i = 0; i < 3 * a->vertex_count; i++)
-        pos[i] = rest[i];
+    memcpy(pos, rest, 12u * a->vertex_count);
     apply_aus(a);
     apply_jaw(a);
     compute_normals(a);
