@@ -297,10 +297,13 @@ R_ALWAYS_INLINE void r_corner_uv(const uint16_t *uv, const uint16_t idx[3], uint
                               int32_t v[3])
 {
     int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = uv[2u * idx[k]];
-        v[k] = uv[2u * idx[k] + 1u];
-    }
+    /* written out: -Os keeps a three-pass loop (M4 -5 K a frame) */
+    u[0] = uv[2u * idx[0]];
+    v[0] = uv[2u * idx[0] + 1u];
+    u[1] = uv[2u * idx[1]];
+    v[1] = uv[2u * idx[1] + 1u];
+    u[2] = uv[2u * idx[2]];
+    v[2] = uv[2u * idx[2] + 1u];
     if (!flags)
         return;                     /* most triangles: no seam, no pole */
     for (k = 0; k < 3; k++)
