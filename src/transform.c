@@ -56,18 +56,26 @@ void mbc_mat4_rot_x(mbc_mat4 *m, mbc_angle_t a) { rot(m, a, 1, 2); }
 void mbc_mat4_rot_y(mbc_mat4 *m, mbc_angle_t a) { rot(m, a, 2, 0); }
 void mbc_mat4_rot_z(mbc_mat4 *m, mbc_angle_t a) { rot(m, a, 0, 1); }
 
+/* Row i of m times (p, w), Q16. */
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* -Os would call it */
+#endif
+static inline mbc_q16_t apply_row(const mbc_q16_t m[4], int32_t x, int32_t y, int32_t z, int w)
+{
+    int64_t acc = (int64_t)m[0] * x + (int64_t)m[1] * y + (int64_t)m[2] * z;
+    return mbc_sat32(mbc_shr_round64(acc, 16) + (w ? m[3] : 0));
+}
+
+/* (the rows written out: -Os kept a three-pass loop, and the renderer
+ * transforms every vertex of a frame here: M4 -8 K a frame for +156 B) */
 static void apply(const mbc_mat4 *m, const mbc_q16_t p[3], mbc_q16_t out[3], int w)
 {
-    mbc_q16_t r[3];
-    int i;
-    for (i = 0; i < 3; i++) {
-        int64_t acc = (int64_t)m->m[i][0] * p[0] + (int64_t)m->m[i][1] * p[1] +
-                      (int64_t)m->m[i][2] * p[2];
-        r[i] = mbc_sat32(mbc_shr_round64(acc, 16) + (w ? m->m[i][3] : 0));
-    }
-    out[0] = r[0];
-    out[1] = r[1];
-    out[2] = r[2];
+    const int32_t x = p[0], y = p[1], z = p[2];
+    const mbc_q16_t r0 = apply_row(m->m[0], x, y, z, w), r1 = apply_row(m->m[1], x, y, z, w);
+    const mbc_q16_t r2 = apply_row(m->m[2], x, y, z, w);
+    out[0] = r0;
+    out[1] = r1;
+    out[2] = r2;
 }
 
 void mbc_mat4_apply(const mbc_mat4 *m, const mbc_q16_t p[3], mbc_q16_t out[3]) { apply(m, p, out, 1); }
