@@ -81,7 +81,14 @@ typedef char mbc_fixed_check_wrap_[((int32_t)(uint32_t)0x80000000u == INT32_MIN)
 /* Clamp to the int32_t / int16_t range. */
 static inline int32_t mbc_sat32(int64_t v)
 {
+#if UINTPTR_MAX <= 0xFFFFFFFFu
+    /* 32-bit cores: "fits" first, one compare of the high word with the low
+     * one's sign (the two range tests were six Thumb-2 instructions) */
+    const int32_t lo = (int32_t)(uint32_t)(uint64_t)v;
+    return (int64_t)lo == v ? lo : v < 0 ? INT32_MIN : INT32_MAX;
+#else
     return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+#endif
 }
 static inline int16_t mbc_sat16(int32_t v)
 {
