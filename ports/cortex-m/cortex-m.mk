@@ -41,8 +41,14 @@ FW_MAX_AUS := -DMBC_MODEL_MAX_AUS=32u
 # allocation spills less in the span and pixel loops (-1.5 % instructions a
 # frame, +0.3 KB); the rare paths beside them (raster_general.c: general
 # spans, untextured rows) stay -Os (-0.17 KB for +0.25 %); -O2 elsewhere
-# costs flash for nothing (raster_setup.c: +5.6 KB, slower).
+# costs flash for nothing (raster_setup.c: +5.6 KB, slower). Session 9 measured
+# every other file at -O2 (M4, QCIF): the band loop (render_band.c: -7 K
+# instructions a frame for +220 B) and the matrix transform (transform.c: -3.6 K
+# for +78 B) gain; render_clip.c (+0.7 KB), fixed.c, decoder.c, rangedec.c,
+# anim.c, render.c and anim_deform.c (+0.9 KB) do not.
 FW_OPT_raster_span ?= -O2
+FW_OPT_render_band ?= -O2
+FW_OPT_transform ?= -O2
 FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) $(FW_RECEIVER_ONLY) $(FW_MAX_AUS) \
                -fno-unwind-tables -fno-asynchronous-unwind-tables $(WARN) -Iinclude -Isrc -I$(FW_DIR) -I$(MODELS_OUT) -I$(FW_GEN)
 FW_LDFLAGS   = -nostartfiles -T $(FW_DIR)/mps2.ld -Wl,--gc-sections \
