@@ -399,12 +399,9 @@ static void view_transform(const mbc_decoder *d, mbc_mat4 *mv, int16_t light_mod
     uint32_t k;
     mbc_anim_pose(d->anim, &pose);
     mbc_camera_matrix(&camera, &view);
-    mbc_pose_matrix(&pose, &model);
+    mbc_pose_matrices(&pose, &model, &rot);
     mbc_mat4_mul(&view, &model, mv);
-    pose.scale_q16 = MBC_Q16_ONE;
-    pose.translate_q16[0] = pose.translate_q16[1] = pose.translate_q16[2] = 0;
-    mbc_pose_matrix(&pose, &model);
-    mbc_mat4_mul(&view, &model, &rot);
+    mbc_mat4_mul(&view, &rot, &rot);
     for (k = 0; k < 3; k++) {
         int64_t acc = (int64_t)rot.m[0][k] * light_eye_q14[0] + (int64_t)rot.m[1][k] * light_eye_q14[1] +
                       (int64_t)rot.m[2][k] * light_eye_q14[2];

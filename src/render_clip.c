@@ -11,6 +11,7 @@
  * the guard band, so the rasteriser's products fit in 64 bits. */
 #include "mbc/error.h"
 #include "render_internal.h"
+#include "transform_apply.h"
 
 
 /* ---- Projection -------------------------------------------------------------- */
@@ -293,7 +294,7 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
             const mbc_q16_t *p = m->pos_q16 + 3u * i;
             int64_t z;
             if (mv) {
-                mbc_mat4_apply(mv, p, e);
+                mbc_apply(mv, p, e, 1);
                 p = e;
             }
             z = p[2];

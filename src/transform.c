@@ -2,6 +2,7 @@
  * transform of the global motion, the viewing transform and eq 3.4. */
 #include "mbc/transform.h"
 #include "mbc/error.h"
+#include "transform_apply.h"
 
 void mbc_mat4_identity(mbc_mat4 *m)
 {
@@ -56,30 +57,8 @@ void mbc_mat4_rot_x(mbc_mat4 *m, mbc_angle_t a) { rot(m, a, 1, 2); }
 void mbc_mat4_rot_y(mbc_mat4 *m, mbc_angle_t a) { rot(m, a, 2, 0); }
 void mbc_mat4_rot_z(mbc_mat4 *m, mbc_angle_t a) { rot(m, a, 0, 1); }
 
-/* Row i of m times (p, w), Q16. */
-#if defined(__GNUC__)
-__attribute__((always_inline)) /* -Os would call it */
-#endif
-static inline mbc_q16_t apply_row(const mbc_q16_t m[4], int32_t x, int32_t y, int32_t z, int w)
-{
-    int64_t acc = (int64_t)m[0] * x + (int64_t)m[1] * y + (int64_t)m[2] * z;
-    return mbc_sat32(mbc_shr_round64(acc, 16) + (w ? m[3] : 0));
-}
-
-/* (the rows written out: -Os kept a three-pass loop, and the renderer
- * transforms every vertex of a frame here: M4 -8 K a frame for +156 B) */
-static void apply(const mbc_mat4 *m, const mbc_q16_t p[3], mbc_q16_t out[3], int w)
-{
-    const int32_t x = p[0], y = p[1], z = p[2];
-    const mbc_q16_t r0 = apply_row(m->m[0], x, y, z, w), r1 = apply_row(m->m[1], x, y, z, w);
-    const mbc_q16_t r2 = apply_row(m->m[2], x, y, z, w);
-    out[0] = r0;
-    out[1] = r1;
-    out[2] = r2;
-}
-
-void mbc_mat4_apply(const mbc_mat4 *m, const mbc_q16_t p[3], mbc_q16_t out[3]) { apply(m, p, out, 1); }
-void mbc_mat4_apply_dir(const mbc_mat4 *m, const mbc_q16_t d[3], mbc_q16_t out[3]) { apply(m, d, out, 0); }
+void mbc_mat4_apply(const mbc_mat4 *m, const mbc_q16_t p[3], mbc_q16_t out[3]) { mbc_apply(m, p, out, 1); }
+void mbc_mat4_apply_dir(const mbc_mat4 *m, const mbc_q16_t d[3], mbc_q16_t out[3]) { mbc_apply(m, d, out, 0); }
 
 void mbc_pose_identity(mbc_pose *p)
 {
@@ -91,17 +70,45 @@ void mbc_pose_identity(mbc_pose *p)
     p->scale_q16 = MBC_Q16_ONE;
 }
 
-void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m)
+/* m = R(a) m for the rotation rotf; none for a = 0, where R is the identity
+ * and the product m itself (65536 x / 2^16 is exact): the same matrix. */
+static void premul_rot(mbc_mat4 *m, mbc_angle_t a, void (*rotf)(mbc_mat4 *, mbc_angle_t))
 {
     mbc_mat4 t;
-    int i;
+    if (a == 0)
+        return;
+    rotf(&t, a);
+    mbc_mat4_mul(&t, m, m);
+}
+
+void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m)
+{
+    mbc_mat4 rot;
+    mbc_pose_matrices(p, m, &rot);
+}
+
+/* Each rotation built once for both products (the decoder lights with the
+ * rotation and transforms with the whole: M4 -6 K instructions a frame
+ * against two mbc_pose_matrix calls, whose sin and cos are the cost), a
+ * rotation by 0 skipped (R(0) = I and I m = m exactly: the same matrices;
+ * tests/test_transform.c compares both with the explicit products). */
+void mbc_pose_matrices(const mbc_pose *p, mbc_mat4 *m, mbc_mat4 *rot)
+{
+    mbc_mat4 t;
+    int i, k;
+    static const uint8_t order[3] = { 1, 0, 2 };     /* Ry first, then Rx, Rz */
+    static void (*const rotf[3])(mbc_mat4 *, mbc_angle_t) = { mbc_mat4_rot_x, mbc_mat4_rot_y,
+                                                              mbc_mat4_rot_z };
     mbc_mat4_scale(m, p->scale_q16, p->scale_q16, p->scale_q16);
-    mbc_mat4_rot_y(&t, p->rot[1]);
-    mbc_mat4_mul(&t, m, m);
-    mbc_mat4_rot_x(&t, p->rot[0]);
-    mbc_mat4_mul(&t, m, m);
-    mbc_mat4_rot_z(&t, p->rot[2]);
-    mbc_mat4_mul(&t, m, m);
+    mbc_mat4_identity(rot);
+    for (k = 0; k < 3; k++) {
+        const int a = order[k];
+        if (p->rot[a] == 0)
+            continue;                       /* the identity: both products exact */
+        rotf[a](&t, p->rot[a]);
+        mbc_mat4_mul(&t, m, m);
+        mbc_mat4_mul(&t, rot, rot);
+    }
     for (i = 0; i < 3; i++)
         m->m[i][3] = mbc_add_sat32(m->m[i][3], p->translate_q16[i]);
 }
@@ -112,14 +119,11 @@ void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m)
  * V = diag(1, 1, -1) Rx(-pitch) Ry(-yaw) T(-eye). */
 void mbc_camera_matrix(const mbc_camera *c, mbc_mat4 *m)
 {
-    mbc_mat4 t;
     int j;
     mbc_mat4_translate(m, mbc_neg_sat32(c->eye_q16[0]), mbc_neg_sat32(c->eye_q16[1]),
                        mbc_neg_sat32(c->eye_q16[2]));
-    mbc_mat4_rot_y(&t, -c->yaw);
-    mbc_mat4_mul(&t, m, m);
-    mbc_mat4_rot_x(&t, -c->pitch);
-    mbc_mat4_mul(&t, m, m);
+    premul_rot(m, (mbc_angle_t)-c->yaw, mbc_mat4_rot_y);
+    premul_rot(m, (mbc_angle_t)-c->pitch, mbc_mat4_rot_x);
     for (j = 0; j < 4; j++)
         m->m[2][j] = mbc_neg_sat32(m->m[2][j]);
 }

@@ -249,6 +249,51 @@ static void test_pose_matrix(void **state)
     assert_true(worst_t <= TOL_POSE_LSB);
 }
 
+/* T Rz Rx Ry S composed explicitly from the public primitives: what
+ * mbc_pose_matrix and mbc_pose_matrices must give bit for bit, including the
+ * rotations by 0 they skip (R(0) = I and I m = m exactly). */
+static void pose_by_products(const mbc_pose *p, mbc_mat4 *m)
+{
+    mbc_mat4 t;
+    int i;
+    mbc_mat4_scale(m, p->scale_q16, p->scale_q16, p->scale_q16);
+    mbc_mat4_rot_y(&t, p->rot[1]);
+    mbc_mat4_mul(&t, m, m);
+    mbc_mat4_rot_x(&t, p->rot[0]);
+    mbc_mat4_mul(&t, m, m);
+    mbc_mat4_rot_z(&t, p->rot[2]);
+    mbc_mat4_mul(&t, m, m);
+    for (i = 0; i < 3; i++)
+        m->m[i][3] = mbc_add_sat32(m->m[i][3], p->translate_q16[i]);
+}
+
+static void test_pose_matrices(void **state)
+{
+    int k;
+    (void)state;
+    for (k = 0; k < 4000; k++) {
+        mbc_pose p, r;
+        mbc_mat4 want, want_rot, m, m2, rot;
+        random_pose(&p);
+        if (k & 1)
+            p.rot[k % 3] = 0;               /* the skipped identities */
+        if (k % 5 == 0)
+            p.rot[0] = p.rot[1] = p.rot[2] = 0;
+        if (k % 7 == 0)
+            p.scale_q16 = rnd_range(MBC_Q16_FRAC(1, 4), MBC_Q16(4));
+        pose_by_products(&p, &want);
+        r = p;
+        r.scale_q16 = MBC_Q16_ONE;
+        r.translate_q16[0] = r.translate_q16[1] = r.translate_q16[2] = 0;
+        pose_by_products(&r, &want_rot);
+        mbc_pose_matrix(&p, &m);
+        mbc_pose_matrices(&p, &m2, &rot);
+        assert_memory_equal(&m, &want, sizeof m);
+        assert_memory_equal(&m2, &want, sizeof m2);
+        assert_memory_equal(&rot, &want_rot, sizeof rot);
+    }
+}
+
 static void test_camera_matrix(void **state)
 {
     mbc_camera c;
@@ -524,6 +569,7 @@ int main(void)
         cmocka_unit_test(test_rotations_vs_ref),
         cmocka_unit_test(test_saturation),
         cmocka_unit_test(test_pose_matrix),
+        cmocka_unit_test(test_pose_matrices),
         cmocka_unit_test(test_camera_matrix),
         cmocka_unit_test(test_persp),
         cmocka_unit_test(test_random_poses_screen),

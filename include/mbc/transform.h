@@ -67,6 +67,10 @@ void mbc_mat4_apply_dir(const mbc_mat4 *m, const mbc_q16_t d[3], mbc_q16_t out[3
 void mbc_pose_identity(mbc_pose *p);
 /* Modelling matrix T Rz Rx Ry S of a pose. */
 void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m);
+/* The same, and in rot the pose's rotation alone (Rz Rx Ry: the matrix of
+ * the pose with scale 1 and no translation), from one evaluation of each
+ * rotation (the renderer's light takes the rotation, the positions all). */
+void mbc_pose_matrices(const mbc_pose *p, mbc_mat4 *m, mbc_mat4 *rot);
 /* Viewing matrix: world -> left-handed eye space (flip z) of a camera. */
 void mbc_camera_matrix(const mbc_camera *c, mbc_mat4 *m);
 
