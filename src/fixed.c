@@ -40,7 +40,14 @@ uint32_t mbc_isqrt32(uint32_t n)
 
     if (n < 2)
         return n;
-    x = 1u << ((33 - mbc_clz32(n)) >> 1);     /* 2^ceil(b/2) > sqrt(n), <= 2^16 */
+    {
+        /* the first step from a = 2^floor(b/2), rounded up: (n / a + a) / 2 >=
+         * sqrt(n) (the means), within 6 % of it; integer Newton from any
+         * start >= floor(sqrt(n)) ends there (two steps fewer than from
+         * 2^ceil(b/2): M4 -3 K instructions a frame, the normals) */
+        const int k = (32 - mbc_clz32(n)) >> 1;
+        x = ((n >> k) + 1u + (1u << k)) >> 1;   /* < 2^17 */
+    }
     for (;;) {
         y = (x + n / x) >> 1;                 /* x + n/x < 2^17 */
         if (y >= x)
