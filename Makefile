@@ -135,6 +135,7 @@ deps:
 test: deps
 	$(MAKE) test-py
 	$(MAKE) test-c-valgrind
+	$(MAKE) test-render-soft
 	$(MAKE) test-scene
 	$(MAKE) test-c-sanitize
 	$(MAKE) test-c-clang

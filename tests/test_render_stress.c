@@ -6,7 +6,13 @@
  * (make test-c-sanitize) catch undefined behaviour and out-of-bounds
  * accesses; every build checks that nearest unlit frames hold only texels
  * and the clear colour, and that the calls keep their contracts. It found
- * the wrapped depth gradient of docs/rendering.md (session 6). */
+ * the wrapped depth gradient of docs/rendering.md (session 6).
+ *
+ * It prints a hash of every frame's pixels: tests/render_soft.mk builds it
+ * a second time with the renderer's 32-bit-core arithmetic (MBC_DIV64_SOFT:
+ * digit divisions, the edges and gradients in 32-bit words) and requires
+ * the same hash, so the paths the firmware takes give the host's pixels
+ * for all these frames, not only for the firmware's scenario. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -30,6 +36,17 @@ static double urand(void) { return (rnd() & 0xFFFFFF) / 16777216.0; }
 /* Texels that say they are texels: G = 255 - R, B = 0x5A (RGB888). */
 static int is_texel(const uint8_t *p) { return p[1] == 255 - p[0] && p[2] == 0x5A; }
 
+/* FNV-1a over the frames' pixels (each row's pixels, not the stride's padding). */
+static uint64_t frame_hash = UINT64_C(14695981039346656037);
+static void hash_rows(const uint8_t *pix, size_t stride, size_t row_bytes, unsigned rows)
+{
+    unsigned row;
+    size_t i;
+    for (row = 0; row < rows; row++)
+        for (i = 0; i < row_bytes; i++)
+            frame_hash = (frame_hash ^ pix[row * stride + i]) * UINT64_C(1099511628211);
+}
+
 /* Rows of RGB888 pixels hold only texels and the clear colour (0). */
 static void only_texels(const uint8_t *pix, size_t stride, int w, unsigned rows)
 {
@@ -47,6 +64,7 @@ static void only_texels(const uint8_t *pix, size_t stride, int w, unsigned rows)
 typedef struct display {
     mbc_render *r;
     int w, check;
+    size_t row_bytes;
     long bands;
 } display;
 
@@ -57,6 +75,7 @@ static void on_band(void *user, unsigned buf, const void *pixels, size_t stride,
     (void)y;
     if (d->check)
         only_texels((const uint8_t *)pixels, stride, d->w, lines);
+    hash_rows((const uint8_t *)pixels, stride, d->row_bytes, lines);
     d->bands++;
     mbc_render_band_done(d->r, buf);
 }
@@ -108,6 +127,7 @@ static unsigned one_frame(const uint16_t *tex565, const uint8_t *tex888)
     d.r = r;
     d.w = w;
     d.check = 0;
+    d.row_bytes = (size_t)w * (out888 ? 3u : 2u);
     d.bands = 0;
     if (band == h)
         assert_int_equal(mbc_render_set_output(r, buf[0], NULL, stride, 1, NULL, NULL), MBC_OK);
@@ -161,6 +181,8 @@ static unsigned one_frame(const uint16_t *tex565, const uint8_t *tex888)
     }
     if (band == h && check)
         only_texels(buf[0], stride, w, (unsigned)h);
+    if (band == h)
+        hash_rows(buf[0], stride, d.row_bytes, (unsigned)h);
     mbc_render_get_stats(r, &st);
     assert_true(st.kept <= (unsigned)nt + MBC_RENDER_CLIP_POOL);
     free(buf[0]);
@@ -186,6 +208,7 @@ static void test_random_frames(void **state)
     for (i = 0; i < n; i++)
         kept += one_frame(tex565, tex888);
     print_message("%ld random frames, %ld triangles kept\n", n, kept);
+    print_message("frame hash %016llx\n", (unsigned long long)frame_hash);
     assert_true(kept > n / 2);
 }
 
