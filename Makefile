@@ -166,13 +166,17 @@ test-c-clang:
 # firmware scenario's frame CRCs compared with the x86-64 build.
 ARMHF_PREFIX := arm-linux-gnueabihf-
 ARMHF_RUN    := qemu-arm -L /usr/arm-linux-gnueabihf
-test-armhf: models $(BUILD)/fw-host/fw-host
+test-armhf: models $(BUILD)/fw-host/fw-host $(BUILD)/tests/test_render_stress
 	$(MAKE) BUILD=$(BUILD)/armhf CROSS_COMPILE=$(ARMHF_PREFIX) MODELS_OUT=$(abspath $(MODELS_OUT)) \
 	    VENV=$(abspath $(VENV)) TEST_RUNNER="$(ARMHF_RUN)" TEST_EXCLUDE="test_ref_render test_conformance" \
 	    FW_GEN=$(abspath $(BUILD)/fw-gen) FW_GEN_PREBUILT=1 test-c $(BUILD)/armhf/fw-host/fw-host
 	$(BUILD)/fw-host/fw-host > $(BUILD)/fw-host/frames.txt
 	$(ARMHF_RUN) $(BUILD)/armhf/fw-host/fw-host > $(BUILD)/armhf/fw-host/frames.txt
 	cmp $(BUILD)/fw-host/frames.txt $(BUILD)/armhf/fw-host/frames.txt && echo "armhf: frame CRCs identical to x86-64"
+	$(BUILD)/tests/test_render_stress | sed -n 's/^frame hash //p' > $(BUILD)/tests/stress_hash.txt
+	$(ARMHF_RUN) $(BUILD)/armhf/tests/test_render_stress | sed -n 's/^frame hash //p' > $(BUILD)/armhf/tests/stress_hash.txt
+	test -s $(BUILD)/tests/stress_hash.txt && cmp $(BUILD)/tests/stress_hash.txt $(BUILD)/armhf/tests/stress_hash.txt && \
+	    echo "armhf: the render stress test's $$(cat $(BUILD)/tests/stress_hash.txt) frame hash identical to x86-64"
 
 test-py: $(VENV)/.stamp
 	cd tools && ../$(VPY) -m pytest -q tests

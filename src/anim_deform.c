@@ -188,7 +188,7 @@ static void compute_normals(mbc_anim *a)
      * little-endian: one load an index instead of a call a triangle) */
     const uint16_t *tris = mbc_model_triangles_in_place(&a->model);
     uint32_t i, t;
-    memset(acc, 0, 12u * a->vertex_count);
+    memset(acc, 0, 3 * sizeof *acc * a->vertex_count);
     for (t = 0; t < a->model.triangle_count; t++) {
         uint16_t v[3];
         const mbc_q16_t *p0, *p1, *p2;
@@ -223,7 +223,7 @@ void mbc_anim_deform(mbc_anim *a)
 {
     const mbc_q16_t *rest = anim_rest(a);
     mbc_q16_t *pos = anim_pos(a);
-    memcpy(pos, rest, 12u * a->vertex_count);
+    memcpy(pos, rest, 3 * sizeof *pos * a->vertex_count);
     apply_aus(a);
     apply_jaw(a);
     compute_normals(a);

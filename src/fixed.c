@@ -31,9 +31,9 @@ int32_t mbc_div_qn(int32_t a, int32_t b, unsigned n)
 }
 
 /* floor(sqrt(n)): Newton's iteration from above, which decreases to the
- * floor and stops there (Heron; exact in integers). The start 2^ceil(b/2)
- * for a b-bit n is within a factor 1.42 of the root: about four steps of
- * one 32-bit division, where the bit-by-bit loop took sixteen. */
+ * floor and stops there (Heron; exact in integers), from one step past
+ * 2^floor(b/2) for a b-bit n (below): two or three steps of one 32-bit
+ * division, where the bit-by-bit loop took sixteen. */
 uint32_t mbc_isqrt32(uint32_t n)
 {
     uint32_t x, y;
@@ -42,11 +42,11 @@ uint32_t mbc_isqrt32(uint32_t n)
         return n;
     {
         /* the first step from a = 2^floor(b/2), rounded up: (n / a + a) / 2 >=
-         * sqrt(n) (the means), within 6 % of it; integer Newton from any
+         * sqrt(n) (the means), within 6.1 % of it; integer Newton from any
          * start >= floor(sqrt(n)) ends there (two steps fewer than from
          * 2^ceil(b/2): M4 -3 K instructions a frame, the normals) */
         const int k = (32 - mbc_clz32(n)) >> 1;
-        x = ((n >> k) + 1u + (1u << k)) >> 1;   /* < 2^17 */
+        x = ((n >> k) + 1u + (1u << k)) >> 1;   /* <= 2^16 */
     }
     for (;;) {
         y = (x + n / x) >> 1;                 /* x + n/x < 2^17 */

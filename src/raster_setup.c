@@ -104,8 +104,7 @@ R_SIZE_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int
         }
         p = (uint64_t)(uint32_t)sl * f32;
         ph = (uint32_t)(p >> 32) + (uint32_t)(sl >> 32) * f32;
-        ed->x = (int64_t)(((uint64_t)(uint32_t)(((int32_t)ph >> R_SUB) +
-                                                 (int32_t)((uint32_t)(xa - R_HALF) << 8)) << 32) |
+        ed->x = (int64_t)(((uint64_t)((uint32_t)((int32_t)ph >> R_SUB) + ((uint32_t)(xa - R_HALF) << 8)) << 32) |
                           (((uint32_t)p >> R_SUB) | (ph << (32 - R_SUB)))) + (F48 - 1);
         return;
     }

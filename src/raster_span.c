@@ -11,7 +11,7 @@
  * from the high words of two 32x32 products: Q21 of the texture size,
  * within a relative 2^-15 of the exact quotient of the stepped planes
  * (tests/test_render_persp.c measures it against a double-precision
- * reference: 0.01 texel at most). s repeats by masking,
+ * reference: 0.0094 texel measured, 1/64 at most at 256 texels). s repeats by masking,
  * t is clamped per pixel, so no texture coordinate, however degenerate the
  * triangle, addresses outside the texture. */
 #include "raster_pixels.h"

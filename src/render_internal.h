@@ -278,9 +278,9 @@ static inline int32_t r_l_at(const r_tctx *t, int32_t dx, int32_t dy)
  * floor(2^53 / w) of sessions 2-8 needed a 64/32 one, about 30 Thumb-2
  * instructions of 16-bit digits on a core without it: M4 -0.11 M
  * instructions a frame, x86-64 +5 % (its 64-bit divider was one
- * instruction; the normalisation costs it seven). At most 0.023 texel at
- * u = 2 widths of a 256-texel texture (1/43), 0.01 measured
- * (tests/test_render_persp.c). */
+ * instruction; the normalisation costs it seven). So u, v are within a
+ * relative 2^-15: at most 1/64 texel at u = 2 widths (the seam's) of a
+ * 256-texel texture, 0.0094 measured (tests/test_render_persp.c). */
 static inline uint32_t r_rcp_q23(uint32_t w_q30)
 {
     const int s = mbc_clz32(w_q30);

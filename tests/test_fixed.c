@@ -865,47 +865,42 @@ static void test_div64(void **state)
     assert_true(mbc_sdiv64(INT64_MIN, 1) == INT64_MIN);
     assert_true(mbc_sdiv64(-7, INT64_C(1) << 40) == 0);
     assert_true(mbc_sdiv64(INT64_MAX, INT64_C(1) << 40) == INT64_MAX / (INT64_C(1) << 40));
-    /* the renderer's per-pixel reciprocal (render_internal.h), w in
-     * [2^22, 2^30]: its definition computed another way (normalised by a
-     * loop, 64-bit arithmetic), its bounds 2^53 (1 - 2^-16) < r w < 2^53 (1 +
-     * 2^-15), and never increasing with w (no texture coordinate runs
-     * backwards), at every power of two and its neighbours, then at random */
+    /* the renderer's per-pixel reciprocal (render_internal.h) over all of
+     * w in [2^22, 2^30]: r depends on w only through s (its leading zeros,
+     * 2..9, and 1 for w = 2^30) and vh (its normalised top 16 bits), so the
+     * ends of each (s, vh) run of w, w_lo = vh 2^(16 - s) and w_hi = w_lo +
+     * 2^(16 - s) - 1, prove the bounds 2^53 (1 - 2^-16) < r w < 2^53 (1 +
+     * 2^-15) for every w (r w grows with w inside a run), and consecutive runs
+     * that r never increases with w; r is checked against its definition
+     * with s found by a loop, and below 2^31 (the spans take it as an int32) */
     {
         const uint64_t one = UINT64_C(1) << 53;
-        uint32_t prev_w = 0, prev_r = 0;
-        for (k = -(2 * 8 + 1); k < 2000000; k++) {
-            uint32_t w, r, vh;
-            int s = 0;
-            if (k < 0) {
-                int b = (int)(-k - 1);   /* 16..0: 2^30, 2^30 - 1, 2^29, ..., 2^23 - 1, 2^22 */
-                w = ((uint32_t)1 << (22 + (b + 1) / 2)) - (uint32_t)(b & 1);
-            } else {
-                w = ((uint32_t)1 << 22) + (uint32_t)(rng64() % (((uint64_t)1 << 30) - ((uint64_t)1 << 22) + 1));
+        uint32_t prev = 0xFFFFFFFFu, vh;
+        int s, k2;
+        for (s = 9; s >= 1; s--)
+            for (vh = 1u << 15; vh < (1u << 16); vh++) {
+                const uint32_t w_lo = vh << (16 - s), w_hi = w_lo + (1u << (16 - s)) - 1u;
+                const uint32_t r = r_rcp_q23(w_lo);
+                int z = 0;
+                if (s == 1 && w_lo != (1u << 30))
+                    break;                          /* beyond the domain */
+                while (!((w_lo << z) & 0x80000000u))
+                    z++;
+                assert_int_equal(z, s);
+                assert_true((uint64_t)r == (UINT64_C(0xFFFFFFFF) / vh) << (5 + s));
+                if (s > 1)
+                    assert_true(r_rcp_q23(w_hi) == r);
+                assert_true((uint64_t)r * w_lo > one - (one >> 16));
+                assert_true((uint64_t)r * (s > 1 ? w_hi : w_lo) < one + (one >> 15));
+                assert_true(r < UINT32_C(0x80000000));
+                assert_true(r <= prev);             /* w increases along the loops */
+                prev = r;
             }
-            while (!((w << s) & 0x80000000u))
-                s++;
-            vh = (w << s) >> 16;
-            r = r_rcp_q23(w);
-            assert_true((uint64_t)r == (UINT64_C(0xFFFFFFFF) / vh) << (5 + s));
-            assert_true((uint64_t)r * w > one - (one >> 16));
-            assert_true((uint64_t)r * w < one + (one >> 15));
-            assert_true(r < UINT32_C(0x80000000));   /* the spans take it as an int32 */
-            if (k <= 0 || (k & 1)) {
-                /* the boundaries in order, then random pairs */
-                if (prev_w && w > prev_w)
-                    assert_true(r <= prev_r);
-                if (prev_w && w < prev_w)
-                    assert_true(r >= prev_r);
-            }
-            prev_w = w;
-            prev_r = r;
-        }
-        /* the neighbours of every octave boundary, where s changes */
-        for (i = 23; i <= 30; i++) {
-            uint32_t w = (uint32_t)1 << i;
-            assert_true(r_rcp_q23(w - 1) >= r_rcp_q23(w));
-            if (i < 30)
-                assert_true(r_rcp_q23(w) >= r_rcp_q23(w + 1));
+        /* and a few million w at random against the same bounds */
+        for (k2 = 0; k2 < 2000000; k2++) {
+            uint32_t w = ((uint32_t)1 << 22) + (uint32_t)(rng64() % (((uint64_t)1 << 30) - ((uint64_t)1 << 22) + 1));
+            uint64_t rw = (uint64_t)r_rcp_q23(w) * w;
+            assert_true(rw > one - (one >> 16) && rw < one + (one >> 15));
         }
     }
     /* the set-up's area reciprocal (raster_setup.c: area_rcp) from two

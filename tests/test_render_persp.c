@@ -226,7 +226,9 @@ static void test_grazing_floor(void **state)
                   "(vertex snapping adds up to %.3f)\n", judged, worst, w3);
     assert_true(judged > 8000);
     /* the reciprocal's relative error (< 2^-15, render_internal.h) times the
-     * texel coordinate, 0.008 texel at u = one 256-texel width: 0.006 here */
+     * texel coordinate: up to 1/128 texel at u = one 256-texel width, 1/64
+     * at the seam's second; 0.006 measured here, the bound a regression
+     * guard on that */
     assert_true(worst < 0.01);
     assert_true(w3 < 0.5);
     /* the same in bands of 7 lines */
@@ -272,8 +274,9 @@ static void test_random_triangles(void **state)
     }
     print_message("random triangles: %ld pixels, worst %.5f texel\n", judged_all, worst_all);
     assert_true(judged_all > 20000 / (tu_under_valgrind() ? 5 : 1));
-    /* as above; u runs to 4 widths here (0.03 texel at most), 0.0094 measured */
-    assert_true(worst_all < 0.015);
+    /* as above: the renderer sees u below 2 widths (a fraction and a seam
+     * bit), so at most 1/64 texel plus the planes' rounding; 0.0094 measured */
+    assert_true(worst_all < 0.017);
 }
 
 /* The two tests below sample a texture of one colour, RGB (200, 100, 50). */

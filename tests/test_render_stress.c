@@ -9,10 +9,12 @@
  * the wrapped depth gradient of docs/rendering.md (session 6).
  *
  * It prints a hash of every frame's pixels: tests/render_soft.mk builds it
- * a second time with the renderer's 32-bit-core arithmetic (MBC_DIV64_SOFT:
- * digit divisions, the edges and gradients in 32-bit words) and requires
- * the same hash, so the paths the firmware takes give the host's pixels
- * for all these frames, not only for the firmware's scenario. */
+ * a second time with the renderer's 32-bit-core division paths
+ * (MBC_DIV64_SOFT: digit divisions, the edges and gradients in 32-bit
+ * words) and requires the same hash, so those paths give the host's pixels
+ * for all these frames, not only for the firmware's scenario (the -Os
+ * copies and the Cortex-M band clear are the firmware's, checked by its
+ * frame CRCs; test-armhf compares the hash of its 32-bit ARM build). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>

@@ -69,7 +69,8 @@ void mbc_pose_identity(mbc_pose *p);
 void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m);
 /* The same, and in rot the pose's rotation alone (Rz Rx Ry: the matrix of
  * the pose with scale 1 and no translation), from one evaluation of each
- * rotation (the renderer's light takes the rotation, the positions all). */
+ * rotation (the renderer's light takes the rotation, the positions all);
+ * m and rot are two different matrices. */
 void mbc_pose_matrices(const mbc_pose *p, mbc_mat4 *m, mbc_mat4 *rot);
 /* Viewing matrix: world -> left-handed eye space (flip z) of a camera. */
 void mbc_camera_matrix(const mbc_camera *c, mbc_mat4 *m);
