@@ -79,7 +79,7 @@ R_SIZE_INLINE void edge_init(r_edge *ed, int32_t xa, int32_t ya, int32_t xb, int
 #if MBC_DIV64_USE_SOFT
     /* an edge under 256 rows with |slope| < 64 pixels a row, the common
      * case, in 32-bit words on a 32-bit core (the values of the 64-bit
-     * code below; M4 -25 K instructions a frame): the slope floor(dx 2^48 /
+     * code below; M4 -28 K instructions a frame): the slope floor(dx 2^48 /
      * dy) by long division in 16-bit digits, four 32-bit divisions (adx <
      * 2^22 itself, then three zero digits), and at its first row the start
      * x(ya) + floor(f slope / 256) from a 32x32->64 product by f <= 256 */

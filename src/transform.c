@@ -1,5 +1,7 @@
 /* Transformation engine: 4x4 fixed-point matrices (SPEC 2), the modelling
  * transform of the global motion, the viewing transform and eq 3.4. */
+#include <stddef.h>
+
 #include "mbc/transform.h"
 #include "mbc/error.h"
 #include "transform_apply.h"
@@ -70,21 +72,37 @@ void mbc_pose_identity(mbc_pose *p)
     p->scale_q16 = MBC_Q16_ONE;
 }
 
-/* m = R(a) m for the rotation rotf; none for a = 0, where R is the identity
- * and the product m itself (65536 x / 2^16 is exact): the same matrix. */
-static void premul_rot(mbc_mat4 *m, mbc_angle_t a, void (*rotf)(mbc_mat4 *, mbc_angle_t))
+/* m = R(a) m for the rotation rotf, and rot = R(a) rot too unless rot is
+ * NULL; none for a = 0, where R is the identity and the product the matrix
+ * itself (65536 x / 2^16 is exact): the same matrices, one sin and cos. */
+static void premul_rot(mbc_mat4 *m, mbc_mat4 *rot, mbc_angle_t a, void (*rotf)(mbc_mat4 *, mbc_angle_t))
 {
     mbc_mat4 t;
     if (a == 0)
         return;
     rotf(&t, a);
     mbc_mat4_mul(&t, m, m);
+    if (rot)
+        mbc_mat4_mul(&t, rot, rot);
+}
+
+/* T Rz Rx Ry S, and in rot (when not NULL) Rz Rx Ry alone. */
+static void pose_compose(const mbc_pose *p, mbc_mat4 *m, mbc_mat4 *rot)
+{
+    int i;
+    mbc_mat4_scale(m, p->scale_q16, p->scale_q16, p->scale_q16);
+    if (rot)
+        mbc_mat4_identity(rot);
+    premul_rot(m, rot, p->rot[1], mbc_mat4_rot_y);
+    premul_rot(m, rot, p->rot[0], mbc_mat4_rot_x);
+    premul_rot(m, rot, p->rot[2], mbc_mat4_rot_z);
+    for (i = 0; i < 3; i++)
+        m->m[i][3] = mbc_add_sat32(m->m[i][3], p->translate_q16[i]);
 }
 
 void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m)
 {
-    mbc_mat4 rot;
-    mbc_pose_matrices(p, m, &rot);
+    pose_compose(p, m, NULL);
 }
 
 /* Each rotation built once for both products (the decoder lights with the
@@ -94,23 +112,7 @@ void mbc_pose_matrix(const mbc_pose *p, mbc_mat4 *m)
  * tests/test_transform.c compares both with the explicit products). */
 void mbc_pose_matrices(const mbc_pose *p, mbc_mat4 *m, mbc_mat4 *rot)
 {
-    mbc_mat4 t;
-    int i, k;
-    static const uint8_t order[3] = { 1, 0, 2 };     /* Ry first, then Rx, Rz */
-    static void (*const rotf[3])(mbc_mat4 *, mbc_angle_t) = { mbc_mat4_rot_x, mbc_mat4_rot_y,
-                                                              mbc_mat4_rot_z };
-    mbc_mat4_scale(m, p->scale_q16, p->scale_q16, p->scale_q16);
-    mbc_mat4_identity(rot);
-    for (k = 0; k < 3; k++) {
-        const int a = order[k];
-        if (p->rot[a] == 0)
-            continue;                       /* the identity: both products exact */
-        rotf[a](&t, p->rot[a]);
-        mbc_mat4_mul(&t, m, m);
-        mbc_mat4_mul(&t, rot, rot);
-    }
-    for (i = 0; i < 3; i++)
-        m->m[i][3] = mbc_add_sat32(m->m[i][3], p->translate_q16[i]);
+    pose_compose(p, m, rot);
 }
 
 /* The camera's world matrix is T(eye) Ry(yaw) Rx(pitch), looking along its
@@ -122,8 +124,8 @@ void mbc_camera_matrix(const mbc_camera *c, mbc_mat4 *m)
     int j;
     mbc_mat4_translate(m, mbc_neg_sat32(c->eye_q16[0]), mbc_neg_sat32(c->eye_q16[1]),
                        mbc_neg_sat32(c->eye_q16[2]));
-    premul_rot(m, (mbc_angle_t)-c->yaw, mbc_mat4_rot_y);
-    premul_rot(m, (mbc_angle_t)-c->pitch, mbc_mat4_rot_x);
+    premul_rot(m, NULL, (mbc_angle_t)-c->yaw, mbc_mat4_rot_y);
+    premul_rot(m, NULL, (mbc_angle_t)-c->pitch, mbc_mat4_rot_x);
     for (j = 0; j < 4; j++)
         m->m[2][j] = mbc_neg_sat32(m->m[2][j]);
 }
