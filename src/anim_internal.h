@@ -71,4 +71,8 @@ static inline anim_au *anim_aus(const mbc_anim *a)
 }
 static inline int16_t *anim_norm(mbc_anim *a) { return (int16_t *)(void *)anim_nacc(a); }
 
+/* The vertex normals of the deformed positions, in place of their sums
+ * (anim_normals.c). */
+void anim_compute_normals(mbc_anim *a);
+
 #endif

@@ -1064,6 +1064,45 @@ static void check_shared(int positions_too)
     fixture_close(&f);
 }
 
+/* The normals of a model whose triangle table cannot be read in place (the
+ * file one byte further on: anim_normals.c copies it 16 triangles at a
+ * time) equal those read in place, through a run of random AU events. */
+static void check_triangles_copied(const char *file)
+{
+    fixture f;
+    uint8_t *shifted;
+    mbc_model m2;
+    mbc_anim *a, *b;
+    uint32_t k;
+    if (!open_or_skip(&f, file, 25))
+        return;
+    shifted = scratch(f.len + 1);
+    memcpy(shifted + 1, f.data, f.len);
+    assert_int_equal(mbc_model_load(&m2, shifted + 1, f.len, 0), MBC_OK);
+    assert_null(mbc_model_triangles_in_place(&m2));
+    a = fresh(&f);
+    b = scratch(f.size);
+    assert_int_equal(mbc_anim_init(b, f.size, &m2, 25), MBC_OK);
+    for (k = 0; k < 40; k++) {
+        if (k % 5 == 0)
+            push_random_au(&f.m, a, b, k * 40u, 120);
+        mbc_anim_step(a);
+        mbc_anim_step(b);
+        mbc_anim_deform(a);
+        mbc_anim_deform(b);
+        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
+        assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
+    }
+    fixture_close(&f);
+}
+
+static void test_triangles_copied(void **state)
+{
+    (void)state;
+    check_triangles_copied("octa.mbm");
+    check_triangles_copied("generic_head.mbm");
+}
+
 static void test_shared_normals(void **state)
 {
     (void)state;
@@ -1493,6 +1532,7 @@ int main(void)
         cmocka_unit_test_teardown(test_symmetry_head, teardown),
         cmocka_unit_test_teardown(test_scratch, teardown),
         cmocka_unit_test_teardown(test_shared_normals, teardown),
+        cmocka_unit_test_teardown(test_triangles_copied, teardown),
         cmocka_unit_test_teardown(test_shared_positions, teardown),
         cmocka_unit_test_teardown(test_state_transfer_octa, teardown),
         cmocka_unit_test_teardown(test_state_transfer_head, teardown),
