@@ -147,7 +147,7 @@ void anim_compute_normals(mbc_anim *a)
     const int s = normal_shift(a);
     const uint32_t half = s > 0 ? (uint32_t)1 << (s - 1) : 0;
     /* the model's triangle table read in place where it can be (aligned,
-     * little-endian), else copied a few triangles at a time: one loop */
+     * little-endian), else copied a triangle at a time: one loop */
     const uint16_t *tris = mbc_model_triangles_in_place(&a->model);
     const uint32_t nt = a->model.triangle_count;
     uint32_t i, t;
@@ -155,11 +155,10 @@ void anim_compute_normals(mbc_anim *a)
     if (tris) {
         add_faces(p, acc, tris, tris + 3u * nt, s, half);
     } else {
-        uint16_t buf[3 * 16];
-        for (t = 0; t < nt; t += i) {
-            for (i = 0; i < 16u && t + i < nt; i++)
-                mbc_model_triangle(&a->model, t + i, buf + 3u * i);
-            add_faces(p, acc, buf, buf + 3u * i, s, half);
+        for (t = 0; t < nt; t++) {
+            uint16_t v[3];
+            mbc_model_triangle(&a->model, t, v);
+            add_faces(p, acc, v, v + 3, s, half);
         }
     }
     /* in place: normal i (6 bytes at 6 i) lands on accumulators already read */

@@ -73,7 +73,7 @@ static uint8_t light_vertex(const mbc_render_params *p, const int16_t n[3])
 R_ALWAYS_INLINE void store_front(mbc_render *r, uint32_t a, uint32_t b, uint32_t c, uint32_t ref)
 {
     const r_vert *va = &r->vert[a], *vb = &r->vert[b], *vc = &r->vert[c];
-    int32_t ymin = va->y_q8, ymax = va->y_q8, xmin = va->x_q8, xmax = va->x_q8, top, bot;
+    int32_t ymin = va->y_q8, ymax = va->y_q8, xmin = va->x_q8, xmax = va->x_q8, top, bot, cl;
 
     if (vb->y_q8 < ymin) ymin = vb->y_q8;
     if (vb->y_q8 > ymax) ymax = vb->y_q8;
@@ -83,11 +83,17 @@ R_ALWAYS_INLINE void store_front(mbc_render *r, uint32_t a, uint32_t b, uint32_t
     if (vb->x_q8 > xmax) xmax = vb->x_q8;
     if (vc->x_q8 < xmin) xmin = vc->x_q8;
     if (vc->x_q8 > xmax) xmax = vc->x_q8;
-    /* rows whose centre lies in (ymin, ymax]; columns with a centre inside */
+    /* rows whose centre lies in (ymin, ymax]; on the screen, a column whose
+     * centre lies in [xmin, xmax) (a centre at xmax is on right edges
+     * only, never covered): cl, the first with a centre at or right of
+     * xmin (or column 0), must be one. Triangles between two columns'
+     * centres cover nothing and take no set-up. */
     top = ((ymin - R_HALF) >> R_SUB) + 1;
     bot = (ymax - R_HALF) >> R_SUB;
-    if (top > bot || bot < 0 || top >= r->height || xmax <= R_HALF ||
-        xmin > (int32_t)(r->width - 1) * R_ONE + R_HALF) {
+    cl = (xmin + R_HALF - 1) >> R_SUB;
+    if (cl < 0)
+        cl = 0;
+    if (top > bot || bot < 0 || top >= r->height || cl >= (int32_t)r->width || cl * R_ONE + R_HALF >= xmax) {
         r->stats.rejected++;
         return;
     }

@@ -1065,8 +1065,8 @@ static void check_shared(int positions_too)
 }
 
 /* The normals of a model whose triangle table cannot be read in place (the
- * file one byte further on: anim_normals.c copies it 16 triangles at a
- * time) equal those read in place, through a run of random AU events. */
+ * file one byte further on: anim_normals.c copies it a triangle at a time)
+ * equal those read in place, through a run of random AU events. */
 static void check_triangles_copied(const char *file)
 {
     fixture f;

@@ -243,6 +243,80 @@ static void test_random_and_offscreen(void **state)
     tr_close(&c);
 }
 
+/* Triangles under a pixel and a half wide, many of them between two
+ * columns' centres (which mbc_render_add_mesh rejects before any set-up):
+ * the pixels of every one of the mesh's triangles, rejected or kept, are
+ * exactly those written (a kept-only reference would not see a rejected
+ * triangle that covered a pixel). */
+static void test_narrow_triangles(void **state)
+{
+    tr_ctx c;
+    int i, k, x, y, n = tu_under_valgrind() ? 40 : 300;
+    uint32_t seed = 777;
+    unsigned *ref = calloc((size_t)W * H, sizeof(unsigned));
+    unsigned long rejected = 0, kept = 0;
+    (void)state;
+
+    assert_non_null(ref);
+    assert_int_equal(tr_open(&c, W, H, H, MBC_PIX_RGB565, 64, 64), MBC_OK);
+    set_screen_camera(&c);
+    for (i = 0; i < n; i++) {
+        int32_t e[3 * 8];
+        uint16_t tris[3 * 6];
+        mbc_render_params p = count_params(0);
+        mbc_render_mesh mesh;
+        mbc_render_stats st;
+        for (k = 0; k < 8; k++) {
+            double sx, sy;
+            seed = seed * 1664525u + 1013904223u;
+            sx = 10.0 + (i % 70) + (seed >> 8) % 150 / 100.0;   /* within 1.5 px */
+            seed = seed * 1664525u + 1013904223u;
+            sy = 5.0 + (seed >> 8) % 6000 / 100.0;
+            if (i % 4 == 0 && (k & 1))
+                sx = floor(sx) + 0.5;                           /* on a centre */
+            screen_to_eye(&c, sx, sy, e + 3 * k);
+        }
+        for (k = 0; k < 6; k++) {
+            tris[3 * k] = (uint16_t)k;
+            tris[3 * k + 1] = (uint16_t)(k + 1);
+            tris[3 * k + 2] = (uint16_t)(k + 2);
+        }
+        memset(&mesh, 0, sizeof(mesh));
+        mesh.vertex_count = 8;
+        mesh.triangle_count = 6;
+        mesh.pos_q16 = e;
+        mesh.tris = tris;
+        assert_int_equal(mbc_render_begin(c.r, &p), MBC_OK);
+        assert_int_equal(mbc_render_add_mesh(c.r, &mesh), MBC_OK);
+        memset(ref, 0, (size_t)W * H * sizeof *ref);
+        for (k = 0; k < 6; k++) {
+            int32_t a[2], b[2], d[2];
+            tr_vert_q8(c.r, tris[3 * k], a);
+            tr_vert_q8(c.r, tris[3 * k + 1], b);
+            tr_vert_q8(c.r, tris[3 * k + 2], d);
+            for (y = 0; y < H; y++)
+                for (x = 0; x < W; x++)
+                    ref[y * W + x] += (unsigned)tr_covers(a, b, d, x, y);
+        }
+        assert_int_equal(mbc_render_frame(c.r), MBC_OK);
+        for (y = 0; y < H; y++)
+            for (x = 0; x < W; x++)
+                if (tr_count(&c, x, y) != ref[y * W + x]) {
+                    print_error("mesh %d, pixel (%d,%d): %u writes, reference %u\n", i, x, y,
+                                tr_count(&c, x, y), ref[y * W + x]);
+                    free(ref);
+                    fail();
+                }
+        mbc_render_get_stats(c.r, &st);
+        rejected += st.rejected;
+        kept += st.kept;
+    }
+    /* both cases occur (the rejection is exercised, not vacuous) */
+    assert_true(rejected > 100 && kept > 100);
+    free(ref);
+    tr_close(&c);
+}
+
 /* Degenerate input: zero area, repeated vertices, collinear points, slivers
  * thinner than a pixel; nothing crashes and the exact reference holds. */
 static void test_degenerate(void **state)
@@ -388,6 +462,7 @@ int main(void)
         cmocka_unit_test(test_fan),
         cmocka_unit_test(test_degenerate),
         cmocka_unit_test(test_random_and_offscreen),
+        cmocka_unit_test(test_narrow_triangles),
         cmocka_unit_test(test_closed_meshes),
         cmocka_unit_test(test_near_plane_and_huge),
     };
