@@ -16,7 +16,7 @@ FUZZ_MODEL_DIR := $(FUZZ_BUILD)/model
 # the decoder is every core module; the loader and the engine need only these
 FUZZ_DEC_CORE   := $(sort $(wildcard src/*.c))
 FUZZ_MODEL_CORE := src/model.c src/crc32.c src/error.c src/fixed.c src/fixed_trig.c src/transform.c \
-                   src/anim.c src/anim_deform.c
+                   src/anim.c src/anim_deform.c src/anim_normals.c
 FUZZ_RUNS      ?= 3000
 # the decoder animates and renders every input: about 150 runs a second
 FUZZ_DEC_RUNS  ?= 1000

@@ -37,10 +37,11 @@ FW_RECEIVER_ONLY := -DMBC_BS_DECODE_ONLY
 # have 27): the parser's and the animation state's AU-indexed arrays are sized
 # for 32, not the format's 64 (-0.8 KB RAM); a model with more is refused.
 FW_MAX_AUS := -DMBC_MODEL_MAX_AUS=32u
-# -Os everywhere but four files at -O2. The fast rows and pixel loops
-# (raster_span.c): its register allocation spills less in the span and pixel
-# loops (-1.5 % instructions a frame, +0.3 KB; the untextured rows beside them,
-# raster_flat.c, stay -Os). Session 9 measured every other core file at -O2 (M4,
+# -Os everywhere but four files at -O2. The fast rows and pixel loops for the
+# codec's 256 x 128 texture (raster_span_std.c): its register allocation spills
+# less in the span and pixel loops (-1.5 % instructions a frame, +0.3 KB; the
+# copies for other texture sizes, raster_span.c, and the untextured rows,
+# raster_flat.c, stay -Os: session 10, -136 B). Session 9 measured every other core file at -O2 (M4,
 # QCIF): the band loop (render_band.c: -7 K instructions a frame for +220 B)
 # and the matrix transform (transform.c: -3.6 K for +78 B) gain; the set-up
 # (raster_setup.c: +5.6 KB and slower, session 7), render_clip.c (+0.7 KB),
@@ -49,7 +50,7 @@ FW_MAX_AUS := -DMBC_MODEL_MAX_AUS=32u
 # anim_normals.c: at -O2 its face loop keeps the cross products' multiply-
 # accumulate chains in registers (-27 K instructions a frame for +144 B).
 FW_OPT_anim_normals ?= -O2
-FW_OPT_raster_span ?= -O2
+FW_OPT_raster_span_std ?= -O2
 FW_OPT_render_band ?= -O2
 FW_OPT_transform ?= -O2
 FW_CFLAGS    = -std=c99 -Os -g -mthumb -mfloat-abi=soft -ffunction-sections -fdata-sections $(FW_RENDER_MODES) $(FW_RECEIVER_ONLY) $(FW_MAX_AUS) \
