@@ -278,13 +278,20 @@ int mbc_render_add_mesh(mbc_render *r, const mbc_render_mesh *m)
     lit_given = r->lit && !lit_normals && m->intensity != NULL;
     /* the light first: a mesh's normals may lie in the vertex cache the
      * projection then writes (mbc_render_vertex_memory) */
-    for (i = 0; i < nv; i++) {
-        uint32_t l = lit_normals ? light_vertex(&r->params, m->normal_q14 + 3 * i)
-                     : lit_given ? m->intensity[i] : 255u;
-        /* the vertex's shade scales its light: (l s + 127) / 255, exact for s = 255 */
-        if (lit_normals && m->shade)
-            l = (l * m->shade[i] + 127u) / 255u;
-        r->vlight[base + i] = (uint8_t)l;
+    {
+        /* the light's parameters in locals: the byte stores below may alias
+         * r (so -Os reloaded them for every vertex: M4 -1.4 K a frame) */
+        const mbc_render_params lp = r->params;
+        const int16_t *nrm = m->normal_q14;
+        const uint8_t *shade = m->shade, *given = m->intensity;
+        uint8_t *vl = r->vlight + base;
+        for (i = 0; i < nv; i++) {
+            uint32_t l = lit_normals ? light_vertex(&lp, nrm + 3 * i) : lit_given ? given[i] : 255u;
+            /* the vertex's shade scales its light: (l s + 127) / 255, exact for s = 255 */
+            if (lit_normals && shade)
+                l = (l * shade[i] + 127u) / 255u;
+            vl[i] = (uint8_t)l;
+        }
     }
     {
         /* eq 3.4 (project()) for the vertices inside the near and far planes and
