@@ -311,10 +311,12 @@ static void test_narrow_triangles(void **state)
         rejected += st.rejected;
         kept += st.kept;
     }
-    /* both cases occur (the rejection is exercised, not vacuous) */
-    assert_true(rejected > 100 && kept > 100);
     free(ref);
     tr_close(&c);
+    /* both cases occur (the rejection is exercised, not vacuous): about 1.8
+     * rejected and 4.2 kept a mesh */
+    print_message("# %d meshes: %lu triangles rejected, %lu kept\n", n, rejected, kept);
+    assert_true(rejected >= (unsigned long)n / 2 && kept >= (unsigned long)n);
 }
 
 /* Degenerate input: zero area, repeated vertices, collinear points, slivers
