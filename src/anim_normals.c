@@ -87,10 +87,12 @@ static int normal_shift(const mbc_anim *a)
 
 /* One face's cross product, rounded to 2^-s of itself, added to its
  * corners' sums i0, i1, i2 (vertex indices). Each component is half +
- * a b + c (-d), a multiply-accumulate chain (two SMLALs on Cortex-M), of
- * which FACE_LOW takes the low word of the shift; -d is formed modulo 2^32,
- * which differs from the exact negation only for d = -2^31 (an edge of
- * positions 2^31 apart: meaningless normals either way). */
+ * a b + c (-d), a multiply-accumulate chain (two SMLALs on Cortex-M) summed
+ * modulo 2^64 (the exact value fits but for edges of positions 2^31 apart,
+ * where a signed sum could overflow), of which FACE_LOW takes the low word
+ * of the shift; -d is formed modulo 2^32, which differs from the exact
+ * negation only for d = -2^31 (such edges again: meaningless normals either
+ * way, never undefined behaviour). */
 #if defined(__GNUC__)
 __attribute__((always_inline)) /* -Os would call it: once a face */
 #endif
@@ -101,19 +103,19 @@ static inline void add_face(const mbc_q16_t *p, int32_t *acc, uint32_t i0, uint3
     const int32_t e1x = EDGE(p1[0], p0[0]), e1y = EDGE(p1[1], p0[1]), e1z = EDGE(p1[2], p0[2]);
     const int32_t e2x = EDGE(p2[0], p0[0]), e2y = EDGE(p2[1], p0[1]), e2z = EDGE(p2[2], p0[2]);
     const int32_t n2x = EDGE(p0[0], p2[0]), n2y = EDGE(p0[1], p2[1]), n2z = EDGE(p0[2], p2[2]);
-    int64_t c;
+    uint64_t c;
     uint32_t cx, cy, cz;
-    c = (int64_t)half;
-    c += (int64_t)e1y * e2z;
-    c += (int64_t)e1z * n2y;
+    c = half;
+    c += (uint64_t)((int64_t)e1y * e2z);
+    c += (uint64_t)((int64_t)e1z * n2y);
     cx = FACE_LOW(c, s);
-    c = (int64_t)half;
-    c += (int64_t)e1z * e2x;
-    c += (int64_t)e1x * n2z;
+    c = half;
+    c += (uint64_t)((int64_t)e1z * e2x);
+    c += (uint64_t)((int64_t)e1x * n2z);
     cy = FACE_LOW(c, s);
-    c = (int64_t)half;
-    c += (int64_t)e1x * e2y;
-    c += (int64_t)e1y * n2x;
+    c = half;
+    c += (uint64_t)((int64_t)e1x * e2y);
+    c += (uint64_t)((int64_t)e1y * n2x);
     cz = FACE_LOW(c, s);
     /* written out: -Os keeps a three-pass loop (M4 -10 K a frame) */
     ACC_ADD(acc + 3u * i0, cx, cy, cz);
@@ -133,7 +135,7 @@ static void add_faces(const mbc_q16_t *p, int32_t *acc, const uint16_t *t, const
 }
 
 /* Vertex normal = normalised sum of the adjacent faces' cross products
- * (area-weighted), to Q2.14. Each face's cross product (exact, int64) is
+ * (area-weighted), to Q2.14. Each face's cross product (exact, 64 bits) is
  * rounded to 2^-s of itself (normal_shift) so that the sums are int32: 12
  * bytes a vertex instead of 24, and 32-bit adds. For the generic head s is
  * 11, leaving its smallest face about 9 bits and the sums more than the 15

@@ -1,5 +1,5 @@
 /* Untextured rows (docs/rendering.md: before the first texture arrives, and
- * the test modes), built for size on the firmware (-Os; raster_span.c's
+ * the test modes), built for size on the firmware (-Os; raster_span_std.c's
  * textured rows are built for speed). */
 #include "raster_pixels.h"
 

@@ -1,6 +1,7 @@
 /* Texels and pixel formats shared by the rasteriser's textured rows
- * (raster_span.c, built for speed) and its untextured ones (raster_flat.c,
- * built for size): raster_span.c describes the perspective method. */
+ * (raster_rows.h, instantiated by raster_span_std.c, built for speed on the
+ * firmware, and raster_span.c) and its untextured ones (raster_flat.c,
+ * built for size): raster_rows.h describes the perspective method. */
 #ifndef MBC_RASTER_PIXELS_H
 #define MBC_RASTER_PIXELS_H
 

@@ -31,6 +31,12 @@
 #define STD_LW 8
 #define STD_LH 7
 
+/* The row filler r_<name>s for the codec's texture (raster_span_std.c),
+ * declared here once for both files. */
+#define R_ROWS_STD(name)                                                                        \
+    void r_##name##s(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, \
+                     int32_t rb)
+
 /* A span [x0, x0 + n) of row `row`; std: the texture is STD_LW x STD_LH. */
 /* What every span of a triangle's rows reads in its pixel loop, gathered
  * once a row-filler call (tex_rows): the loop holds more values than the

@@ -8,8 +8,7 @@
     {                                                                                        \
         tex_rows(r, t, le, re, ra, rb, tf, of, bil, lit, 1, 0);                              \
     }                                                                                        \
-    void r_##name##s(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, \
-                     int32_t rb);
+    R_ROWS_STD(name);
 #include "raster_rows.h"
 
 #if !defined(MBC_RENDER_NO_TEST_MODES)

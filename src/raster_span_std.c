@@ -4,10 +4,8 @@
  * file so that a build for size can make these fast (the firmware builds
  * this file at -O2 and the copies for other sizes at -Os). */
 #define TEX_VARIANT(name, tf, of, bil, lit)                                                   \
-    void r_##name##s(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, \
-                     int32_t rb);                                                             \
-    void r_##name##s(const mbc_render *r, const r_tctx *t, r_edge *le, r_edge *re, int32_t ra, \
-                     int32_t rb)                                                              \
+    R_ROWS_STD(name);                                                                         \
+    R_ROWS_STD(name)                                                                          \
     {                                                                                         \
         tex_rows(r, t, le, re, ra, rb, tf, of, bil, lit, 1, 1);                               \
     }

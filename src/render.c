@@ -1,8 +1,8 @@
 /* Rendering engine state (include/mbc/render.h, docs/rendering.md): memory
  * layout, camera constants of eq 3.4, frame parameters. The pipeline itself
  * is in render_clip.c (projection, clipping, triangle store), render_band.c
- * (band driver), raster_setup.c (edges, attribute planes), raster_span.c
- * (span perspective, pixel loops) and texture.c (texels). */
+ * (band driver), raster_setup.c (edges, attribute planes), raster_rows.h
+ * with raster_span*.c (span perspective, pixel loops) and texture.c (texels). */
 #include <string.h>
 
 #include "mbc/error.h"

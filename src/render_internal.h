@@ -30,7 +30,7 @@
 #include "div64.h"
 
 /* Modes a build keeps. A firmware drops the row fillers it does not use
- * (raster_span.c: each is ~1-3 KB of Thumb-2), and the band clear its output
+ * (raster_rows.h, raster_span*.c: each is ~1-3 KB of Thumb-2), and the band clear its output
  * format does not need (render_band.c), with -DMBC_RENDER_NO_TEX565,
  * _NO_TEX888, _NO_OUT565, _NO_OUT888, _NO_BILINEAR, _NO_LIGHT, _NO_UNLIT or
  * _NO_TEST_MODES; mbc_render_begin() then answers MBC_EUNSUPPORTED for
@@ -203,7 +203,7 @@ typedef struct r_edge {
     int64_t x, dx;
 } r_edge;
 
-/* A triangle being rasterised (raster_setup.c -> raster_span.c). Attribute
+/* A triangle being rasterised (raster_setup.c -> raster_rows.h). Attribute
  * planes A(col, row) = A + dAx (col - c0) + dAy (row - r0) at pixel
  * centres, (c0, r0) the pixel of the top corner: U = u w and V = v w in
  * Q30 of the texture size, depth z_q15 and light l_q16, each a 32-bit
@@ -239,7 +239,7 @@ typedef struct r_cont {
 } r_cont;
 #define R_NO_REF 0xFFFFu                /* above every reference (< R_REF_POOL + the pool) */
 
-/* Rows [ra, rb] of a triangle between two edges (raster_span.c). */
+/* Rows [ra, rb] of a triangle between two edges (raster_rows.h). */
 typedef void (*r_rows_fn)(const struct mbc_render *r, const r_tctx *t, r_edge *left,
                           r_edge *right, int32_t ra, int32_t rb);
 

@@ -1,6 +1,6 @@
 /* Texture description (include/mbc/render.h): power-of-two sizes so that s
  * repeats with a mask; the texel fetches and the bilinear filter live with
- * the pixel loops (raster_span.c) so that they inline. */
+ * the pixel loops (raster_pixels.h, raster_rows.h) so that they inline. */
 #include <stdint.h>
 
 #include "mbc/error.h"

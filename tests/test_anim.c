@@ -1076,6 +1076,11 @@ static void check_triangles_copied(const char *file)
     uint32_t k;
     if (!open_or_skip(&f, file, 25))
         return;
+    {
+        static const uint16_t one = 1;
+        if (*(const uint8_t *)&one == 1)  /* little-endian: the file's own table is read in place */
+            assert_non_null(mbc_model_triangles_in_place(&f.m));
+    }
     shifted = scratch(f.len + 1);
     memcpy(shifted + 1, f.data, f.len);
     assert_int_equal(mbc_model_load(&m2, shifted + 1, f.len, 0), MBC_OK);

@@ -102,8 +102,8 @@ static void scene_free(scene *s)
     free(s->flags);
 }
 
-/* S_ANY_SIZE: the row filler for any texture size, not the one for the
- * codec's 256 x 128 texture (raster_span.c) */
+/* S_ANY_SIZE: the row filler for any texture size (raster_span.c), not the
+ * one for the codec's 256 x 128 texture (raster_span_std.c) */
 enum { S_BILINEAR = 1, S_LIGHT = 2, S_TEX888 = 4, S_UNTEXTURED = 8, S_ANY_SIZE = 16 };
 
 /* Draw the scene into c (begin, both meshes, all bands). */
@@ -753,7 +753,7 @@ static void test_depth_cull_light_clear(void **state)
 }
 
 /* Lit RGB565 texels into RGB565 output are modulated in RGB565 itself
- * (raster_span.c, modulate565): every channel round(c (I + 1) / 256), which
+ * (raster_pixels.h, modulate565): every channel round(c (I + 1) / 256), which
  * is within 0.71 of a level of OpenGL's c I / 255 (0.6 for the 5-bit
  * channels), for every intensity and channel extremes. */
 static void test_lit_565_modulation(void **state)

@@ -243,8 +243,9 @@ static void test_random_and_offscreen(void **state)
     tr_close(&c);
 }
 
-/* Triangles under a pixel and a half wide, many of them between two
- * columns' centres (which mbc_render_add_mesh rejects before any set-up):
+/* Triangles under a pixel and a half wide (some across the screen's left
+ * or right edge, some with corners within 2/256 px of a centre), many of
+ * them between two columns' centres (which mbc_render_add_mesh rejects before any set-up):
  * the pixels of every one of the mesh's triangles, rejected or kept, are
  * exactly those written (a kept-only reference would not see a rejected
  * triangle that covered a pixel). */
@@ -268,12 +269,14 @@ static void test_narrow_triangles(void **state)
         mbc_render_stats st;
         for (k = 0; k < 8; k++) {
             double sx, sy;
+            /* within 1.5 px: inside, across the left and across the right screen edge */
+            const double x0 = i % 5 == 1 ? -0.8 : i % 5 == 2 ? W - 0.7 : 10.0 + (i % 70);
             seed = seed * 1664525u + 1013904223u;
-            sx = 10.0 + (i % 70) + (seed >> 8) % 150 / 100.0;   /* within 1.5 px */
+            sx = x0 + (seed >> 8) % 150 / 100.0;
             seed = seed * 1664525u + 1013904223u;
             sy = 5.0 + (seed >> 8) % 6000 / 100.0;
-            if (i % 4 == 0 && (k & 1))
-                sx = floor(sx) + 0.5;                           /* on a centre */
+            if (i % 4 == 0 && (k & 1))  /* on a centre, or up to 2/256 px beside it */
+                sx = floor(sx) + 0.5 + (double)((int)((seed >> 4) % 5u) - 2) / 256.0;
             screen_to_eye(&c, sx, sy, e + 3 * k);
         }
         for (k = 0; k < 6; k++) {

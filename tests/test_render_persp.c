@@ -1,4 +1,4 @@
-/* Perspective-correct texture mapping (src/raster_span.c) against a
+/* Perspective-correct texture mapping (src/raster_rows.h) against a
  * double-precision reference: planes seen at grazing angles (long spans,
  * steep w gradients), a close-up wall, random triangles. The texture names its texels, so each pixel tells
  * which texel it sampled; the exact texture coordinate of the pixel centre

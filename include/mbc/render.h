@@ -269,7 +269,8 @@ typedef struct mbc_render_stats {
     uint32_t triangles;       /* triangles submitted */
     uint32_t culled;          /* back faces and zero-area triangles */
     uint32_t rejected;        /* outside the view volume or the screen, or
-                                 covering no pixel centre row or column */
+                                 whose bounding box holds no on-screen pixel
+                                 centre row or column */
     uint32_t clipped;         /* triangles that needed clipping */
     uint32_t kept;            /* triangles stored for rasterisation */
     uint32_t dropped;         /* lost for lack of vertex or triangle slots */
