@@ -431,18 +431,10 @@ int r_raster_triangle(const mbc_render *r, uint32_t ref, const r_band *band, con
               (int32_t)(((int64_t)tv[k2] * s2->w_q30) >> 18), &c.p.v_q30, &c.p.vx_q30, &c.p.vy_q30, 2);
     }
     if (r->lit) {
-        const uint32_t l0 = r->vlight[i0], l1 = r->vlight[i1], l2 = r->vlight[i2];
-        if (l0 == l1 && l0 == l2) {
-            /* a flat light (the plane32 of equal corners, without its products) */
-            c.p.l_q16 = (int32_t)(l0 << 16);
-            c.p.ly_q16 = 0;
-            c.p.dl_q16 = 0;
-        } else {
-            uint32_t lc;
-            plane32(&g, (int32_t)(l0 << 16), (int32_t)(l1 << 16), (int32_t)(l2 << 16), &lc, &c.p.dl_q16,
-                    &c.p.ly_q16, 0);
-            c.p.l_q16 = (int32_t)lc;
-        }
+        uint32_t l0;
+        plane32(&g, (int32_t)r->vlight[i0] << 16, (int32_t)r->vlight[i1] << 16,
+                (int32_t)r->vlight[i2] << 16, &l0, &c.p.dl_q16, &c.p.ly_q16, 0);
+        c.p.l_q16 = (int32_t)l0;
     } else {
         c.p.l_q16 = 255 << 16;
         c.p.ly_q16 = 0;
