@@ -989,6 +989,18 @@ static void push_random_au(const mbc_model *m, mbc_anim *a, mbc_anim *b, uint32_
     assert_int_equal(mbc_anim_push_face(b, &e), MBC_OK);
 }
 
+/* One frame of two engines fed the same events: step and deform both, and
+ * require the same positions and normals. */
+static void step_both_equal(const fixture *f, mbc_anim *a, mbc_anim *b)
+{
+    mbc_anim_step(a);
+    mbc_anim_step(b);
+    mbc_anim_deform(a);
+    mbc_anim_deform(b);
+    assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f->m.vertex_count);
+    assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f->m.vertex_count);
+}
+
 /* The normal sums, and with positions_too the deformed positions, in
  * caller memory (mbc_anim_init_shared): a smaller state, the same
  * positions and normals through a run of events and a person's rest mesh
@@ -1091,12 +1103,7 @@ static void check_triangles_copied(const char *file)
     for (k = 0; k < 40; k++) {
         if (k % 5 == 0)
             push_random_au(&f.m, a, b, k * 40u, 120);
-        mbc_anim_step(a);
-        mbc_anim_step(b);
-        mbc_anim_deform(a);
-        mbc_anim_deform(b);
-        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
-        assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
+        step_both_equal(&f, a, b);
     }
     fixture_close(&f);
 }
@@ -1146,12 +1153,7 @@ static void test_scratch(void **state)
     for (k = 0; k < 60; k++) {
         if (k % 10 == 0)
             push_random_au(&f.m, a, b, (uint32_t)k * 40u, 200);
-        mbc_anim_step(a);
-        mbc_anim_step(b);
-        mbc_anim_deform(a);
-        mbc_anim_deform(b);
-        assert_memory_equal(mbc_anim_positions(a), mbc_anim_positions(b), 12u * f.m.vertex_count);
-        assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
+        step_both_equal(&f, a, b);
         memset(sb, 0xA5 + k, bytes);
         /* the rest mesh, the normals and the AU states lie outside it */
         assert_memory_equal(mbc_anim_normals_q14(a), mbc_anim_normals_q14(b), 6u * f.m.vertex_count);
