@@ -30,6 +30,9 @@ endif
 
 CORE_SRC := $(sort $(wildcard src/*.c))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/core/%.o)
+# the renderer's own files, which tests/render_*.mk rebuild with other flags
+RENDER_SRC := src/render.c src/render_band.c src/render_clip.c src/raster_setup.c src/raster_span.c \
+              src/raster_span_std.c src/raster_flat.c
 LIB      := $(BUILD)/libmbc.a
 
 TEST_SRC := $(sort $(wildcard tests/test_*.c))

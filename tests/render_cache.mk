@@ -1,8 +1,7 @@
 # tests/test_render_cache.c: the renderer compiled with a one-entry set-up
 # cache (-DMBC_RENDER_SETUP_CACHE=1); like render_modes.mk its objects come
 # before libmbc.a, so the archive's renderer is not linked.
-RCACHE_SRC := src/render.c src/render_band.c src/render_clip.c src/raster_setup.c src/raster_span.c src/raster_span_std.c \
-              src/raster_flat.c
+RCACHE_SRC := $(RENDER_SRC)
 RCACHE_OBJ := $(RCACHE_SRC:src/%.c=$(BUILD)/rcache/%.o)
 
 $(BUILD)/rcache/%.o: src/%.c $(wildcard include/mbc/*.h src/*.h)

@@ -1,8 +1,7 @@
 # tests/test_render_modes.c: the renderer compiled with the firmware's mode
 # flags (FW_RENDER_MODES, ports/cortex-m/cortex-m.mk) on the host; its
 # objects come before libmbc.a, so the archive's full renderer is not linked.
-RMODES_SRC := src/render.c src/render_band.c src/render_clip.c src/raster_setup.c src/raster_span.c src/raster_span_std.c \
-              src/raster_flat.c
+RMODES_SRC := $(RENDER_SRC)
 RMODES_OBJ := $(RMODES_SRC:src/%.c=$(BUILD)/rmodes/%.o)
 
 $(BUILD)/rmodes/%.o: src/%.c $(wildcard include/mbc/*.h src/*.h)

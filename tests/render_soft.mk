@@ -4,8 +4,7 @@
 # it, must print the same frame hash as the native build over its 20,000
 # random frames (cameras to the limits, every mode, meshes from tiny to far
 # beyond the guard band): make test-render-soft (part of make test).
-RSOFT_SRC := src/render.c src/render_band.c src/render_clip.c src/raster_setup.c src/raster_span.c src/raster_span_std.c \
-             src/raster_flat.c src/fixed.c src/texture.c
+RSOFT_SRC := $(RENDER_SRC) src/fixed.c src/texture.c
 RSOFT_OBJ := $(RSOFT_SRC:src/%.c=$(BUILD)/rsoft/%.o)
 
 $(BUILD)/rsoft/%.o: src/%.c $(wildcard include/mbc/*.h src/*.h)

@@ -41,8 +41,8 @@ FW_MAX_AUS := -DMBC_MODEL_MAX_AUS=32u
 # codec's 256 x 128 texture (raster_span_std.c): its register allocation spills
 # less in the span and pixel loops (-1.5 % instructions a frame, +0.3 KB; the
 # copies for other texture sizes, raster_span.c, and the untextured rows,
-# raster_flat.c, stay -Os: session 10, -136 B). Session 9 measured every other core file at -O2 (M4,
-# QCIF): the band loop (render_band.c: -7 K instructions a frame for +220 B)
+# raster_flat.c, stay -Os: session 10, -136 B). Session 9 measured every
+# other core file at -O2 (M4, QCIF): the band loop (render_band.c: -7 K instructions a frame for +220 B)
 # and the matrix transform (transform.c: -3.6 K for +78 B) gain; the set-up
 # (raster_setup.c: +5.6 KB and slower, session 7), render_clip.c (+0.7 KB),
 # fixed.c, decoder.c, rangedec.c, anim.c, render.c and anim_deform.c (+0.9 KB)
